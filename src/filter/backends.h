@@ -27,5 +27,6 @@ class FilterBackendImpl {
 
 std::unique_ptr<FilterBackendImpl> make_exact_backend(const FilterInput& input);
 std::unique_ptr<FilterBackendImpl> make_cluster_backend(const FilterInput& input);
+std::unique_ptr<FilterBackendImpl> make_lattice_backend(const FilterInput& input);
 
 }  // namespace rgnf::detail

@@ -83,8 +83,9 @@ FilterResult rolling_guidance_filter(const RowMatrixX3d& C, const RowMatrixX3d& 
   result.backend = params.backend == FilterBackend::kAuto ? detail::choose_backend(A, sigma_s_abs) : params.backend;
   return detail::with_threads(params.threads, [&]() -> FilterResult {
     const detail::FilterInput input{C, N, A, sigma_s_abs, params.sigma_r};
-    auto backend = result.backend == FilterBackend::kCluster ? detail::make_cluster_backend(input)
-                                                             : detail::make_exact_backend(input);
+    auto backend = result.backend == FilterBackend::kCluster   ? detail::make_cluster_backend(input)
+                   : result.backend == FilterBackend::kLattice ? detail::make_lattice_backend(input)
+                                                               : detail::make_exact_backend(input);
     RowMatrixX3d guide, next(nf, 3);
     const int iters = params.iterations;
     for (int k = 0; k < iters; ++k) {
