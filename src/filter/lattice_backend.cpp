@@ -186,8 +186,8 @@ class LatticeBackend final : public FilterBackendImpl {
                            static_cast<float>(in.N(f, 2) * a), static_cast<float>(a)}};
     }
     for (Index i = n_; i < static_cast<Index>(stride_); ++i) signal_[i] = Float4{{0.0f, 0.0f, 0.0f, 0.0f}};
-    resize_huge(replay_id_, static_cast<size_t>(n_) * kR);
-    resize_huge(replay_weight_, static_cast<size_t>(n_) * kR);
+    resize_huge(replay_id_, stride_ * kR);
+    resize_huge(replay_weight_, stride_ * kR);
     // A power of two of partitions, one per thread (up to 16): each task scans every face.
     const int threads = std::max(1, tbb::this_task_arena::max_concurrency());
     bits_ = 0;
@@ -205,7 +205,15 @@ class LatticeBackend final : public FilterBackendImpl {
   }
 
  private:
-  int owner(std::uint32_t h) const { return bits_ == 0 ? 0 : static_cast<int>(h >> (32 - bits_)); }
+  // Partitions own equal shares of remainder space [0, d+1): vertex (r, h) sits at r + h / 2^32.
+  // Whole remainders fall to one partition, the one a boundary crosses is split by hash.
+  int owner(int r, std::uint32_t h) const {
+    return static_cast<int>(((std::uint64_t{static_cast<std::uint32_t>(r)} << 32 | h) * parts_.size()) / (std::uint64_t{kR} << 32));
+  }
+  // The remainders partition p owns any vertex of.
+  int r_begin(int p) const { return static_cast<int>(p * kR / num_parts()); }
+  int r_end(int p) const { return static_cast<int>(((p + 1) * kR + num_parts() - 1) / num_parts()); }
+  static int remainder(const std::int32_t* key) { return ((key[0] % kR) + kR) % kR; }
   int num_parts() const { return static_cast<int>(parts_.size()); }
 
   void load_guide(const RowMatrixX3d* guide) {
@@ -220,6 +228,10 @@ class LatticeBackend final : public FilterBackendImpl {
   }
 
   // Every task finds the simplex of every face and inserts the vertices its partition owns.
+  // A lattice point's remainder r is its own (all its coordinates are ≡ r mod d+1), so a vertex only
+  // ever receives splats as some face's vertex r: walking a block remainder by remainder, face by
+  // face, keeps each vertex's sum in face order (the same for any number of partitions) while runs
+  // of faces sharing their vertex r accumulate in a register, with no table lookup.
   void splat() {
     std::atomic<bool> out_of_range{false};
     tbb::parallel_for(tbb::blocked_range<int>(0, num_parts(), 1), [&](const tbb::blocked_range<int>& range) {
@@ -230,51 +242,77 @@ class LatticeBackend final : public FilterBackendImpl {
                                           ? static_cast<std::int32_t>(std::min<Index>(n_ / (6 * num_parts()), kMaxLocalVertices / 2))
                                           : last_size_[p];
         part.reset(expected + expected / 4);
-        // Simplices of the next block are found (and their table slots prefetched) before the
+        constexpr int kS = SimplexBlock::kMax;
+        const int r0 = r_begin(p), r1 = r_end(p);
+        // The simplices of the next block are found, and its table slots prefetched, before the
         // current block is splatted.
         std::unique_ptr<SimplexBlock[]> blocks(new SimplexBlock[2]);
         auto prepare = [&](Index b, SimplexBlock& blk) {
-          const size_t i0 = static_cast<size_t>(b) * SimplexBlock::kMax;
-          const int n = static_cast<int>(std::min<Index>(SimplexBlock::kMax, n_ - static_cast<Index>(i0)));
+          const size_t i0 = static_cast<size_t>(b) * kS;
+          const int n = static_cast<int>(std::min<Index>(kS, n_ - static_cast<Index>(i0)));
           const float* x[kD];
           for (int c = 0; c < kD; ++c) x[c] = x_.data() + c * stride_ + i0;
-          lattice_simplices(x, n, blk);
-          for (int r = 0; r < kR; ++r)
+          lattice_simplices(x, n, r0, r1, blk);
+          for (int r = r0; r < r1; ++r)
             for (int k = 0; k < n; ++k) {
               const std::uint32_t h = blk.hash[r][k];
-              if (owner(h) == p) __builtin_prefetch(&part.slots[h & part.mask]);
+              __builtin_prefetch(&part.slots[owner(r, h) == p ? h & part.mask : 0]);
             }
         };
-        // A lattice point's remainder is its own (all coordinates ≡ r mod d+1): a vertex the
-        // previous face shares with this one is its vertex r too, so look there first.
-        std::uint32_t last_hash[kR];
         std::int32_t last_id[kR];
+        std::uint32_t last_hash[kR];
         std::fill_n(last_id, kR, -1);
         std::fill_n(last_hash, kR, 0u);
-        constexpr int kS = SimplexBlock::kMax;
         if (blocks_ > 0) prepare(0, blocks[0]);
         for (Index b = 0; b < blocks_; ++b) {
           const SimplexBlock& blk = blocks[b & 1];
           if (b + 1 < blocks_) prepare(b + 1, blocks[(b + 1) & 1]);
-          const size_t i0 = static_cast<size_t>(b) * SimplexBlock::kMax;
-          const int n = static_cast<int>(std::min<Index>(SimplexBlock::kMax, n_ - static_cast<Index>(i0)));
-          for (int k = 0; k < n; ++k) {
+          const size_t i0 = static_cast<size_t>(b) * kS;
+          const int n = static_cast<int>(std::min<Index>(kS, n_ - static_cast<Index>(i0)));
+          for (int k = 0; k < n; ++k)
             if (!(blk.max_abs_elevated[k] <= kLatticeMaxElevated)) out_of_range = true;
-            const Float4 v = signal_[i0 + k];
-            for (int r = 0; r < kR; ++r) {
-              const std::uint32_t h = blk.hash[r][k];
-              if (owner(h) != p) continue;
-              const std::int32_t* key = &blk.key[r][0][k];
-              std::int32_t id = last_id[r];
-              if (!(id >= 0 && last_hash[r] == h && part.same_key<kS>(id, key))) id = part.find_or_insert<kS>(h, key);
-              last_id[r] = id;
-              last_hash[r] = h;
-              const float w = blk.weight[r][k];
-              Float4& acc = part.value[id];
-              for (int c = 0; c < 4; ++c) acc.v[c] += w * v.v[c];
-              replay_id_[(i0 + k) * kR + r] = encode(p, id);
-              replay_weight_[(i0 + k) * kR + r] = w;
+          const Float4* sig = signal_.data() + i0;
+          for (int r = r0; r < r1; ++r) {
+            // This partition's vertices r of the block (all of them unless r is split), without a
+            // branch per face.
+            const std::uint32_t* hr = blk.hash[r];
+            int owned[kS];
+            int m = n;
+            if (owner(r, 0) == p && owner(r, ~0u) == p) {
+              for (int k = 0; k < n; ++k) owned[k] = k;
+            } else {
+              m = 0;
+              for (int k = 0; k < n; ++k) {
+                owned[m] = k;
+                m += owner(r, hr[k]) == p;
+              }
             }
+            const float* wr = blk.weight[r];
+            const std::int32_t* kr = blk.key[r][0];
+            std::int32_t* rid = &replay_id_[(i0 * kR) + static_cast<size_t>(r) * kS];
+            float* rw = &replay_weight_[(i0 * kR) + static_cast<size_t>(r) * kS];
+            std::int32_t id = last_id[r];
+            std::uint32_t id_hash = last_hash[r];
+            Float4 acc = id >= 0 ? part.value[id] : Float4{};
+            std::int32_t code = encode(p, id);
+            for (int t = 0; t < m; ++t) {
+              const int k = owned[t];
+              const std::uint32_t h = hr[k];
+              if (!(id >= 0 && id_hash == h && part.same_key<kS>(id, kr + k))) [[unlikely]] {
+                if (id >= 0) part.value[id] = acc;
+                id = part.find_or_insert<kS>(h, kr + k);
+                id_hash = h;
+                acc = part.value[id];
+                code = encode(p, id);
+              }
+              const float w = wr[k];
+              for (int c = 0; c < 4; ++c) acc.v[c] += w * sig[k].v[c];
+              rid[k] = code;
+              rw[k] = w;
+            }
+            if (id >= 0) part.value[id] = acc;
+            last_id[r] = id;
+            last_hash[r] = id_hash;
           }
           if (part.size >= kMaxLocalVertices)
             throw InvalidInputError("lattice backend: more than 2^27 lattice vertices in one partition");
@@ -328,11 +366,13 @@ class LatticeBackend final : public FilterBackendImpl {
       std::uint32_t hash[2][kBatch][kR];
       auto issue = [&](std::int32_t b, std::uint32_t (&h)[kBatch][kR]) {
         for (std::int32_t v = b; v < std::min(b + kBatch, v1); ++v) {
+          // Every neighbour key is the key + 1 in all coordinates but one: remainder + 1.
+          const int rn = (remainder(part.key(v)) + 1) % kR;
           const std::uint32_t lin = lattice_hash_linear(part.key(v));
           for (int j = 0; j < kR; ++j) {
             const std::uint32_t hj = lattice_hash_finish(lin + step[j]);
             h[v - b][j] = hj;
-            const Partition& q = parts_[owner(hj)];
+            const Partition& q = parts_[owner(rn, hj)];
             __builtin_prefetch(&q.slots[hj & q.mask]);
           }
         }
@@ -348,7 +388,7 @@ class LatticeBackend final : public FilterBackendImpl {
             for (int c = 0; c < kD; ++c) nk[c] = key[c] + 1;
             if (j < kD) nk[j] -= kD + 1;
             const std::uint32_t h = hash[cur][v - b][j];
-            const int q = owner(h);
+            const int q = owner(remainder(nk), h);
             const std::int32_t u = parts_[q].find(h, nk);
             part.next[static_cast<size_t>(v) * kR + j] = u < 0 ? -1 : encode(q, u);
             if (u >= 0) parts_[q].prev[static_cast<size_t>(u) * kR + j] = encode(p, v);
@@ -388,9 +428,11 @@ class LatticeBackend final : public FilterBackendImpl {
     tbb::parallel_for(tbb::blocked_range<Index>(0, n_, 4096), [&](const tbb::blocked_range<Index>& range) {
       for (Index i = range.begin(); i < range.end(); ++i) {
         float s[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        // Replay entries are stored block by block, remainder-major (as the splat writes them).
+        const size_t base = static_cast<size_t>(i / SimplexBlock::kMax) * SimplexBlock::kMax * kR + i % SimplexBlock::kMax;
         for (int r = 0; r < kR; ++r) {
-          const std::int32_t e = replay_id_[static_cast<size_t>(i) * kR + r];
-          const float w = replay_weight_[static_cast<size_t>(i) * kR + r];
+          const std::int32_t e = replay_id_[base + static_cast<size_t>(r) * SimplexBlock::kMax];
+          const float w = replay_weight_[base + static_cast<size_t>(r) * SimplexBlock::kMax];
           const Float4& v = src[e & 15][e >> kMaxPartitionBits];
           for (int c = 0; c < 4; ++c) s[c] += w * v.v[c];
         }
@@ -410,8 +452,8 @@ class LatticeBackend final : public FilterBackendImpl {
   size_t stride_ = 0;
   std::vector<float> x_;             // kD blocks of stride_: scaled position, guide
   std::vector<Float4> signal_;       // (A n, A) / mean area
-  std::vector<std::int32_t> replay_id_;  // kR per face: encoded vertex
-  std::vector<float> replay_weight_;     // kR per face: barycentric weight
+  std::vector<std::int32_t> replay_id_;  // kR per face (blocks of kMax faces, remainder-major): encoded vertex
+  std::vector<float> replay_weight_;     // the same: barycentric weight
   int bits_ = 0;
   std::vector<Partition> parts_;
   std::vector<std::int32_t> last_size_;

@@ -14,7 +14,7 @@ namespace rgnf::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 template <class D>
-HWY_INLINE void SimplexLanes(D d, const float* const x[kLatticeDim], int k, SimplexBlock& out) {
+HWY_INLINE void SimplexLanes(D d, const float* const x[kLatticeDim], int k, int r_begin, int r_end, SimplexBlock& out) {
   constexpr int kD = kLatticeDim;
   const hn::RebindToSigned<D> di;
   const hn::RebindToUnsigned<D> du;
@@ -76,12 +76,12 @@ HWY_INLINE void SimplexLanes(D d, const float* const x[kLatticeDim], int k, Simp
     const VI vq = hn::Set(di, q);
     for (int i = 0; i <= kD; ++i) s[q] = hn::Add(s[q], hn::IfThenElseZero(hn::RebindMask(d, hn::Eq(rank[i], vq)), diff[i]));
   }
-  hn::Store(hn::Add(hn::Set(d, 1.0f), hn::Sub(s[kD], s[0])), d, out.weight[0] + k);
-  for (int r = 1; r <= kD; ++r) hn::Store(hn::Sub(s[kD - r], s[kD + 1 - r]), d, out.weight[r] + k);
+  for (int r = r_begin; r < r_end; ++r)
+    hn::Store(r == 0 ? hn::Add(hn::Set(d, 1.0f), hn::Sub(s[kD], s[0])) : hn::Sub(s[kD - r], s[kD + 1 - r]), d, out.weight[r] + k);
   hn::Store(max_abs, d, out.max_abs_elevated + k);
 
   // Vertex r: coordinate c is g_c + r, or g_c + r - (d+1) where rank_c > d - r.
-  for (int r = 0; r <= kD; ++r) {
+  for (int r = r_begin; r < r_end; ++r) {
     const VI plain = hn::Set(di, r), wrapped = hn::Set(di, r - (kD + 1)), limit = hn::Set(di, kD - r);
     auto h = hn::Zero(du);
     for (int c = 0; c < kD; ++c) {
@@ -98,10 +98,10 @@ HWY_INLINE void SimplexLanes(D d, const float* const x[kLatticeDim], int k, Simp
   }
 }
 
-void LatticeSimplices(const float* const x[kLatticeDim], int n, SimplexBlock& out) {
+void LatticeSimplices(const float* const x[kLatticeDim], int n, int r_begin, int r_end, SimplexBlock& out) {
   const hn::ScalableTag<float> d;
   const int lanes = static_cast<int>(hn::Lanes(d));
-  for (int k = 0; k < n; k += lanes) SimplexLanes(d, x, k, out);
+  for (int k = 0; k < n; k += lanes) SimplexLanes(d, x, k, r_begin, r_end, out);
 }
 
 }  // namespace rgnf::detail::HWY_NAMESPACE
@@ -114,8 +114,8 @@ HWY_AFTER_NAMESPACE();
 namespace rgnf::detail {
 HWY_EXPORT(LatticeSimplices);
 
-void lattice_simplices(const float* const x[kLatticeDim], int n, SimplexBlock& out) {
-  HWY_DYNAMIC_DISPATCH(LatticeSimplices)(x, n, out);
+void lattice_simplices(const float* const x[kLatticeDim], int n, int r_begin, int r_end, SimplexBlock& out) {
+  HWY_DYNAMIC_DISPATCH(LatticeSimplices)(x, n, r_begin, r_end, out);
 }
 
 void lattice_simplex_reference(const float x[kLatticeDim], std::int32_t key[kLatticeVertices][kLatticeDim],

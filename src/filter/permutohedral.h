@@ -47,8 +47,9 @@ struct SimplexBlock {
 
 /// The enclosing simplex of points k < n given as coordinates x[c][k] (c < 6; every x[c] readable
 /// up to a multiple of SimplexBlock::kMax), in SIMD: elevation, the nearest remainder-0 point,
-/// the ranks of the differences, barycentric weights, the 7 keys and their hashes.
-void lattice_simplices(const float* const x[kLatticeDim], int n, SimplexBlock& out);
+/// the ranks of the differences, then the barycentric weight, key and hash of the vertices of
+/// remainder r_begin <= r < r_end only (the other rows of `out` are left as they were).
+void lattice_simplices(const float* const x[kLatticeDim], int n, int r_begin, int r_end, SimplexBlock& out);
 
 /// The same for one point, written step by step as in the paper (scalar, for tests).
 void lattice_simplex_reference(const float x[kLatticeDim], std::int32_t key[kLatticeVertices][kLatticeDim],

@@ -126,7 +126,7 @@ TEST(LatticeSimplex, SimdMatchesPublishedAlgorithm) {
       for (int c = 0; c < kLatticeDim; ++c) soa[c * kMax + k] = pts[b + k][c];
     const float* x[kLatticeDim];
     for (int c = 0; c < kLatticeDim; ++c) x[c] = soa.data() + c * kMax;
-    detail::lattice_simplices(x, n, blk);
+    detail::lattice_simplices(x, n, 0, kLatticeVertices, blk);
     for (int k = 0; k < n; ++k) {
       std::int32_t key[kLatticeVertices][kLatticeDim];
       float w[kLatticeVertices];
