@@ -9,15 +9,19 @@
 // (the reference code's int16 keys wrap silently far from the origin and alias distant vertices).
 //
 // Speed (the point of the method) comes from:
-// - a hash table per partition of the key space (the top bits of the key hash pick the partition):
-//   each of P tasks scans all faces, finds their simplices (SIMD, cheap) and inserts only the
-//   vertices it owns, so tables are built in parallel without locks, each vertex's splat sum is
-//   accumulated by one task in face order, and results are the same for any thread count;
-// - open addressing with 8-byte slots (hash tag, vertex id) over dense int32 keys;
-// - faces in spatial order, so consecutive faces share vertices (splat and slice stay in cache)
-//   and vertex ids, numbered in first-touch order, are spatially coherent (the blur's gathers too);
-// - neighbour ids looked up once per direction and iteration (one lookup per vertex: the reverse
-//   neighbour is recorded by the vertex found), then a pure gather blur on float4 values;
+// - partitions of the lattice by remainder (a lattice point's coordinates are all ≡ r mod d+1):
+//   each of P tasks owns an equal share of the remainders (one shared remainder is split by key
+//   hash), finds the simplices of all faces (SIMD; keys, hashes and weights only for its own
+//   remainders) and inserts only its own vertices into its own hash table: no locks, each vertex's
+//   splat sum accumulated by one task in face order, results the same for any thread count;
+// - open addressing with 8-byte slots (hash tag, vertex id) over dense int32 keys, slots of the
+//   next block of faces prefetched;
+// - faces in Morton order, so consecutive faces share vertices (runs of them accumulate in a
+//   register without a lookup; splat and slice stay in cache) and vertex ids, numbered in
+//   first-touch order, are spatially coherent (the blur's gathers too);
+// - neighbour ids along all d+1 directions looked up once per iteration, batched and prefetched,
+//   one lookup per neighbour pair (the vertex found records the reverse link); then pure gather
+//   blurs on float4 values (signal and homogeneous coordinate);
 // - every buffer kept across iterations (no page faults after the first).
 
 #include <algorithm>
@@ -45,7 +49,8 @@ namespace {
 constexpr int kD = kLatticeDim;
 constexpr int kR = kLatticeVertices;
 constexpr int kMaxPartitionBits = 4;  // at most 16 partitions; ids carry the partition in 4 bits
-constexpr std::int32_t kMaxLocalVertices = std::int32_t{1} << (31 - kMaxPartitionBits);
+constexpr std::int32_t kPartitionMask = (1 << kMaxPartitionBits) - 1;
+constexpr std::int32_t kMaxLocalVertices = (std::int32_t{1} << (31 - kMaxPartitionBits)) - 1024;
 
 struct alignas(16) Float4 {
   float v[4];
@@ -188,11 +193,9 @@ class LatticeBackend final : public FilterBackendImpl {
     for (Index i = n_; i < static_cast<Index>(stride_); ++i) signal_[i] = Float4{{0.0f, 0.0f, 0.0f, 0.0f}};
     resize_huge(replay_id_, stride_ * kR);
     resize_huge(replay_weight_, stride_ * kR);
-    // A power of two of partitions, one per thread (up to 16): each task scans every face.
+    // One partition per thread (up to 16): every task finds the simplices of every face.
     const int threads = std::max(1, tbb::this_task_arena::max_concurrency());
-    bits_ = 0;
-    while (bits_ < kMaxPartitionBits && (2 << bits_) <= threads) ++bits_;
-    parts_.resize(static_cast<size_t>(1) << bits_);
+    parts_.resize(static_cast<size_t>(std::min(threads, 1 << kMaxPartitionBits)));
   }
 
   void iterate(const RowMatrixX3d* guide, RowMatrixX3d& out, const std::function<void(double)>& progress) override {
@@ -213,6 +216,14 @@ class LatticeBackend final : public FilterBackendImpl {
   // The remainders partition p owns any vertex of.
   int r_begin(int p) const { return static_cast<int>(p * kR / num_parts()); }
   int r_end(int p) const { return static_cast<int>(((p + 1) * kR + num_parts() - 1) / num_parts()); }
+  // The hashes [first, first + count) of remainder r that partition p owns (count 2^32: all).
+  std::pair<std::uint64_t, std::uint64_t> owned_hashes(int p, int r) const {
+    const std::uint64_t unit = std::uint64_t{kR} << 32, np = parts_.size();
+    const std::uint64_t x0 = (p * unit + np - 1) / np, x1 = ((p + 1) * unit + np - 1) / np;  // owner's x range
+    const std::uint64_t r0 = std::uint64_t(r) << 32, r1 = r0 + (std::uint64_t{1} << 32);
+    const std::uint64_t lo = std::max(x0, r0), hi = std::min(x1, r1);
+    return {lo - r0, hi > lo ? hi - lo : 0};
+  }
   static int remainder(const std::int32_t* key) { return ((key[0] % kR) + kR) % kR; }
   int num_parts() const { return static_cast<int>(parts_.size()); }
 
@@ -243,7 +254,10 @@ class LatticeBackend final : public FilterBackendImpl {
                                           : last_size_[p];
         part.reset(expected + expected / 4);
         constexpr int kS = SimplexBlock::kMax;
+        constexpr int kKS = SimplexBlock::kKeyStride;
         const int r0 = r_begin(p), r1 = r_end(p);
+        std::pair<std::uint64_t, std::uint64_t> owned[kR];
+        for (int r = r0; r < r1; ++r) owned[r] = owned_hashes(p, r);
         // The simplices of the next block are found, and its table slots prefetched, before the
         // current block is splatted.
         std::unique_ptr<SimplexBlock[]> blocks(new SimplexBlock[2]);
@@ -253,11 +267,13 @@ class LatticeBackend final : public FilterBackendImpl {
           const float* x[kD];
           for (int c = 0; c < kD; ++c) x[c] = x_.data() + c * stride_ + i0;
           lattice_simplices(x, n, r0, r1, blk);
-          for (int r = r0; r < r1; ++r)
+          for (int r = r0; r < r1; ++r) {
+            const auto [first, count] = owned[r];
             for (int k = 0; k < n; ++k) {
               const std::uint32_t h = blk.hash[r][k];
-              __builtin_prefetch(&part.slots[owner(r, h) == p ? h & part.mask : 0]);
+              __builtin_prefetch(&part.slots[std::uint64_t{h} - first < count ? h & part.mask : 0]);
             }
+          }
         };
         std::int32_t last_id[kR];
         std::uint32_t last_hash[kR];
@@ -276,31 +292,33 @@ class LatticeBackend final : public FilterBackendImpl {
             // This partition's vertices r of the block (all of them unless r is split), without a
             // branch per face.
             const std::uint32_t* hr = blk.hash[r];
-            int owned[kS];
+            int faces[kS];
             int m = n;
-            if (owner(r, 0) == p && owner(r, ~0u) == p) {
-              for (int k = 0; k < n; ++k) owned[k] = k;
+            const auto [first, count] = owned[r];
+            if (count == std::uint64_t{1} << 32) {
+              for (int k = 0; k < n; ++k) faces[k] = k;
             } else {
               m = 0;
               for (int k = 0; k < n; ++k) {
-                owned[m] = k;
-                m += owner(r, hr[k]) == p;
+                faces[m] = k;
+                m += std::uint64_t{hr[k]} - first < count;
               }
             }
             const float* wr = blk.weight[r];
-            const std::int32_t* kr = blk.key[r][0];
+            const std::int32_t* kr = blk.key(r, 0);
             std::int32_t* rid = &replay_id_[(i0 * kR) + static_cast<size_t>(r) * kS];
             float* rw = &replay_weight_[(i0 * kR) + static_cast<size_t>(r) * kS];
             std::int32_t id = last_id[r];
             std::uint32_t id_hash = last_hash[r];
             Float4 acc = id >= 0 ? part.value[id] : Float4{};
-            std::int32_t code = encode(p, id);
+            std::int32_t code = id >= 0 ? encode(p, id) : -1;
             for (int t = 0; t < m; ++t) {
-              const int k = owned[t];
+              const int k = faces[t];
+              // The vertex r of the previous face of this partition, else a lookup.
               const std::uint32_t h = hr[k];
-              if (!(id >= 0 && id_hash == h && part.same_key<kS>(id, kr + k))) [[unlikely]] {
+              if (!(id >= 0 && id_hash == h && part.same_key<kKS>(id, kr + k))) {
                 if (id >= 0) part.value[id] = acc;
-                id = part.find_or_insert<kS>(h, kr + k);
+                id = part.find_or_insert<kKS>(h, kr + k);
                 id_hash = h;
                 acc = part.value[id];
                 code = encode(p, id);
@@ -315,7 +333,7 @@ class LatticeBackend final : public FilterBackendImpl {
             last_hash[r] = id_hash;
           }
           if (part.size >= kMaxLocalVertices)
-            throw InvalidInputError("lattice backend: more than 2^27 lattice vertices in one partition");
+            throw InvalidInputError("lattice backend: more than 2^27 lattice vertices in one partition (mesh too large)");
         }
       }
     });
@@ -361,40 +379,55 @@ class LatticeBackend final : public FilterBackendImpl {
     for (int c = 0; c < kD; ++c) ones += kLatticeHashMul[c];
     for (int j = 0; j < kR; ++j) step[j] = ones - (j < kD ? static_cast<std::uint32_t>(kD + 1) * kLatticeHashMul[j] : 0u);
     for_each_vertex_range([&](int p, std::int32_t v0, std::int32_t v1) {
+      // Three stages a batch apart: hash and prefetch the home slot; read it and prefetch the key
+      // it points to; compare keys and probe on.
       constexpr int kBatch = 8;
       Partition& part = parts_[p];
-      std::uint32_t hash[2][kBatch][kR];
-      auto issue = [&](std::int32_t b, std::uint32_t (&h)[kBatch][kR]) {
+      struct Lookup {
+        std::uint32_t hash;
+        int owner;
+      };
+      Lookup batch[3][kBatch][kR];
+      auto hash_stage = [&](std::int32_t b, Lookup (&l)[kBatch][kR]) {
         for (std::int32_t v = b; v < std::min(b + kBatch, v1); ++v) {
           // Every neighbour key is the key + 1 in all coordinates but one: remainder + 1.
           const int rn = (remainder(part.key(v)) + 1) % kR;
           const std::uint32_t lin = lattice_hash_linear(part.key(v));
           for (int j = 0; j < kR; ++j) {
             const std::uint32_t hj = lattice_hash_finish(lin + step[j]);
-            h[v - b][j] = hj;
-            const Partition& q = parts_[owner(rn, hj)];
-            __builtin_prefetch(&q.slots[hj & q.mask]);
+            const int q = owner(rn, hj);
+            l[v - b][j] = {hj, q};
+            __builtin_prefetch(&parts_[q].slots[hj & parts_[q].mask]);
           }
         }
       };
-      int cur = 0;
-      issue(v0, hash[cur]);
-      for (std::int32_t b = v0; b < v1; b += kBatch) {
-        if (b + kBatch < v1) issue(b + kBatch, hash[cur ^ 1]);
+      auto slot_stage = [&](std::int32_t b, const Lookup (&l)[kBatch][kR]) {
+        for (std::int32_t v = b; v < std::min(b + kBatch, v1); ++v)
+          for (int j = 0; j < kR; ++j) {
+            const Partition& q = parts_[l[v - b][j].owner];
+            const Slot s = q.slots[l[v - b][j].hash & q.mask];
+            if (s.id >= 0 && s.tag == l[v - b][j].hash) __builtin_prefetch(q.key(s.id));
+          }
+      };
+      auto find_stage = [&](std::int32_t b, const Lookup (&l)[kBatch][kR]) {
         for (std::int32_t v = b; v < std::min(b + kBatch, v1); ++v) {
           const std::int32_t* key = part.key(v);
           for (int j = 0; j < kR; ++j) {
             std::int32_t nk[kD];
             for (int c = 0; c < kD; ++c) nk[c] = key[c] + 1;
             if (j < kD) nk[j] -= kD + 1;
-            const std::uint32_t h = hash[cur][v - b][j];
-            const int q = owner(remainder(nk), h);
-            const std::int32_t u = parts_[q].find(h, nk);
+            const int q = l[v - b][j].owner;
+            const std::int32_t u = parts_[q].find(l[v - b][j].hash, nk);
             part.next[static_cast<size_t>(v) * kR + j] = u < 0 ? -1 : encode(q, u);
             if (u >= 0) parts_[q].prev[static_cast<size_t>(u) * kR + j] = encode(p, v);
           }
         }
-        cur ^= 1;
+      };
+      for (std::int32_t b = v0; b < v1 + 2 * kBatch; b += kBatch) {
+        const int stage = static_cast<int>(((b - v0) / kBatch) % 3);
+        if (b < v1) hash_stage(b, batch[stage]);
+        if (b - kBatch >= v0 && b - kBatch < v1) slot_stage(b - kBatch, batch[(stage + 2) % 3]);
+        if (b - 2 * kBatch >= v0 && b - 2 * kBatch < v1) find_stage(b - 2 * kBatch, batch[(stage + 1) % 3]);
       }
     });
   }
@@ -411,8 +444,8 @@ class LatticeBackend final : public FilterBackendImpl {
         Partition& part = parts_[p];
         for (std::int32_t v = v0; v < v1; ++v) {
           const std::int32_t a = part.next[static_cast<size_t>(v) * kR + j], b = part.prev[static_cast<size_t>(v) * kR + j];
-          const Float4& va = a < 0 ? zero : src[a & 15][a >> kMaxPartitionBits];
-          const Float4& vb = b < 0 ? zero : src[b & 15][b >> kMaxPartitionBits];
+          const Float4& va = a < 0 ? zero : src[a & kPartitionMask][a >> kMaxPartitionBits];
+          const Float4& vb = b < 0 ? zero : src[b & kPartitionMask][b >> kMaxPartitionBits];
           const Float4& vc = part.value[v];
           Float4& o = part.blurred[v];
           for (int c = 0; c < 4; ++c) o.v[c] = 0.5f * vc.v[c] + 0.25f * (va.v[c] + vb.v[c]);
@@ -433,7 +466,7 @@ class LatticeBackend final : public FilterBackendImpl {
         for (int r = 0; r < kR; ++r) {
           const std::int32_t e = replay_id_[base + static_cast<size_t>(r) * SimplexBlock::kMax];
           const float w = replay_weight_[base + static_cast<size_t>(r) * SimplexBlock::kMax];
-          const Float4& v = src[e & 15][e >> kMaxPartitionBits];
+          const Float4& v = src[e & kPartitionMask][e >> kMaxPartitionBits];
           for (int c = 0; c < 4; ++c) s[c] += w * v.v[c];
         }
         const double len = std::sqrt(double(s[0]) * s[0] + double(s[1]) * s[1] + double(s[2]) * s[2]);
@@ -454,7 +487,6 @@ class LatticeBackend final : public FilterBackendImpl {
   std::vector<Float4> signal_;       // (A n, A) / mean area
   std::vector<std::int32_t> replay_id_;  // kR per face (blocks of kMax faces, remainder-major): encoded vertex
   std::vector<float> replay_weight_;     // the same: barycentric weight
-  int bits_ = 0;
   std::vector<Partition> parts_;
   std::vector<std::int32_t> last_size_;
   std::vector<Index> offsets_;

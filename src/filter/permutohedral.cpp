@@ -86,7 +86,7 @@ HWY_INLINE void SimplexLanes(D d, const float* const x[kLatticeDim], int k, int 
     auto h = hn::Zero(du);
     for (int c = 0; c < kD; ++c) {
       const VI key = hn::Add(g[c], hn::IfThenElse(hn::Gt(rank[c], limit), wrapped, plain));
-      hn::Store(key, di, out.key[r][c] + k);
+      hn::Store(key, di, out.key(r, c) + k);
       h = hn::Add(h, hn::Mul(hn::BitCast(du, key), hn::Set(du, kLatticeHashMul[c])));
     }
     h = hn::Xor(h, hn::ShiftRight<16>(h));

@@ -39,10 +39,15 @@ inline void lattice_elevate(const float x[kLatticeDim], float y[kLatticeVertices
 /// Simplices of up to kMax points, structure of arrays by remainder r and key coordinate c.
 struct SimplexBlock {
   static constexpr int kMax = 64;
-  alignas(64) std::int32_t key[kLatticeVertices][kLatticeDim][kMax];  // key of vertex r of point k
-  alignas(64) std::uint32_t hash[kLatticeVertices][kMax];            // lattice_hash of that key
-  alignas(64) float weight[kLatticeVertices][kMax];                  // barycentric weight of vertex r
-  alignas(64) float max_abs_elevated[kMax];                          // for the range check
+  static constexpr int kKeyStride = kMax;  // distance between key coordinates of a point
+  alignas(64) std::int32_t key_rows[kLatticeVertices][kLatticeDim][kKeyStride];
+  alignas(64) std::uint32_t hash[kLatticeVertices][kMax];  // lattice_hash of the key
+  alignas(64) float weight[kLatticeVertices][kMax];        // barycentric weight of vertex r
+  alignas(64) float max_abs_elevated[kMax];                // for the range check
+
+  /// Coordinate c of the key of vertex r, point k: key(r, c)[k] (also key(r, 0)[k + c kKeyStride]).
+  std::int32_t* key(int r, int c) { return key_rows[r][c]; }
+  const std::int32_t* key(int r, int c) const { return key_rows[r][c]; }
 };
 
 /// The enclosing simplex of points k < n given as coordinates x[c][k] (c < 6; every x[c] readable

@@ -133,7 +133,7 @@ TEST(LatticeSimplex, SimdMatchesPublishedAlgorithm) {
       detail::lattice_simplex_reference(pts[b + k].data(), key, w);
       for (int r = 0; r < kLatticeVertices; ++r) {
         bool same = true;
-        for (int c = 0; c < kLatticeDim; ++c) same = same && blk.key[r][c][k] == key[r][c];
+        for (int c = 0; c < kLatticeDim; ++c) same = same && blk.key(r, c)[k] == key[r][c];
         // Differences may round differently (FMA): a near-tie of two ranks then picks the other of
         // two simplices sharing a face, and the vertex that differs has (near) zero weight.
         // Float rounding of the elevation (a few ulp of the largest coordinate, over d+1).
