@@ -13,3 +13,8 @@ if(RGNF_WITH_CHOLMOD)
 endif()
 target_compile_options(rgnf_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_compile_definitions(rgnf_core PUBLIC RGNF_VERSION="${PROJECT_VERSION}")
+# Evaluation pictures (src/eval/render.cpp, image.cpp): offscreen OpenGL through Mesa's OSMesa, PNG via libpng.
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+target_link_libraries(rgnf_core PRIVATE PNG::PNG PkgConfig::OSMESA)
