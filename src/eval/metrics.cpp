@@ -70,8 +70,8 @@ double signed_volume(const TriMesh& mesh) {
   return v / 6.0;
 }
 
-std::vector<std::int32_t> flipped_faces(const RowMatrixX3d& N, const RowMatrixX3d& R) {
-  if (N.rows() != R.rows()) throw InvalidInputError("flipped_faces: normals and reference normals differ in count");
+std::vector<std::int32_t> opposing_faces(const RowMatrixX3d& N, const RowMatrixX3d& R) {
+  if (N.rows() != R.rows()) throw InvalidInputError("opposing_faces: normals and reference normals differ in count");
   std::vector<std::int32_t> out;
   for (Index f = 0; f < N.rows(); ++f) {
     if (N.row(f).dot(R.row(f)) < 0.0) out.push_back(static_cast<std::int32_t>(f));
@@ -127,7 +127,7 @@ CompareReport compare_meshes(const TriMesh& mesh, const TriMesh& gt, const Compa
   r.normal_error_mean_deg = err.mean();
   r.normal_error_p95_deg = percentile(err, 0.95);
   r.normal_error_max_deg = err.maxCoeff();
-  r.flipped_faces = static_cast<Index>(flipped_faces(N, matched).size());
+  r.flipped_faces = static_cast<Index>(opposing_faces(N, matched).size());
 
   // Distances are sampled at the referenced vertices only: unreferenced ones are not surface.
   auto referenced_rows = [](const TriMesh& m) {

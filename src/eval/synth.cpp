@@ -366,6 +366,20 @@ SynthResult synthesize(std::string_view name, const SynthParams& params, const T
     }
   }
 
+  // Faces on a sharp edge (or the boundary) keep their exact shape: their vertices are on the
+  // feature or one ring from it, and none of those moves, whatever the resolution.
+  {
+    const std::vector<char> feature = feature_vertices(gt, topo);
+    std::vector<char> frozen = feature;
+    for (Index e = 0; e < topo.num_edges(); ++e) {
+      const auto a = topo.edges()(e, 0), b = topo.edges()(e, 1);
+      if (feature[static_cast<size_t>(a)]) frozen[static_cast<size_t>(b)] = 1;
+      if (feature[static_cast<size_t>(b)]) frozen[static_cast<size_t>(a)] = 1;
+    }
+    for (Index v = 0; v < h.size(); ++v)
+      if (frozen[static_cast<size_t>(v)]) h(v) = 0.0;
+  }
+
   r.ground_truth = gt;
   r.input.F = gt.F;
   r.input.V = displaced(gt, VN, h);

@@ -32,7 +32,7 @@ std::vector<std::int32_t> sharp_edges(const TriMesh& mesh, const MeshTopology& t
 double signed_volume(const TriMesh& mesh);
 
 /// Faces whose normal points away from the reference normal (dot product < 0); both #F by 3.
-std::vector<std::int32_t> flipped_faces(const RowMatrixX3d& normals, const RowMatrixX3d& reference_normals);
+std::vector<std::int32_t> opposing_faces(const RowMatrixX3d& normals, const RowMatrixX3d& reference_normals);
 
 /// Unsigned distance from each row of P (#P by 3) to the surface `surface` (nearest point of any
 /// triangle), computed with an AABB tree: O((#F + #P) log #F). `nearest_face`, when given, receives

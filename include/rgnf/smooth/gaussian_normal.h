@@ -5,7 +5,6 @@
 /// by the same Poisson vertex update rgnf uses (Eq. 2, λ = 0.5). Compared with rgnf it isolates
 /// what the rolling (iterations 2..N) adds.
 
-#include "rgnf/progress.h"
 #include "rgnf/types.h"
 
 namespace rgnf {
@@ -21,7 +20,6 @@ struct GaussianNormalParams {
 RowMatrixX3d gaussian_normal_filter(const TriMesh& mesh, const GaussianNormalParams& params = {});
 
 /// #V by 3 positions: the normals above, then PoissonReconstructor. \throw InvalidInputError, SolverError
-RowMatrixX3d gaussian_normal_smooth(const TriMesh& mesh, const GaussianNormalParams& params = {},
-                                    const ProgressCallback& progress = {});
+RowMatrixX3d gaussian_normal_smooth(const TriMesh& mesh, const GaussianNormalParams& params = {});
 
 }  // namespace rgnf
