@@ -106,6 +106,39 @@ VectorXd ambient_occlusion(const TriMesh& mesh, const RowMatrixX3d& VN, double r
   return ao;
 }
 
+// Per-corner shading normals (row 3f + k for corner k of face f): the area-weighted mean of the
+// normals of the corner vertex's faces that turn less than `crease_deg` from face f, so sharp edges
+// stay sharp in smooth shading.
+RowMatrixX3d crease_normals(const TriMesh& mesh, const RowMatrixX3d& FN, double crease_deg) {
+  const Index nf = mesh.F.rows(), nv = mesh.V.rows();
+  const VectorXd A = face_areas(mesh);
+  std::vector<Index> ptr(static_cast<size_t>(nv) + 1, 0);
+  for (Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) ++ptr[static_cast<size_t>(mesh.F(f, k)) + 1];
+  for (Index v = 0; v < nv; ++v) ptr[static_cast<size_t>(v) + 1] += ptr[static_cast<size_t>(v)];
+  std::vector<std::int32_t> faces(static_cast<size_t>(ptr.back()));
+  std::vector<Index> fill(ptr.begin(), ptr.end() - 1);
+  for (Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) faces[static_cast<size_t>(fill[static_cast<size_t>(mesh.F(f, k))]++)] = static_cast<std::int32_t>(f);
+  const double cos_crease = std::cos(crease_deg * kDegToRad);
+  RowMatrixX3d CN(3 * nf, 3);
+  tbb::parallel_for(tbb::blocked_range<Index>(0, nf, 1024), [&](const tbb::blocked_range<Index>& range) {
+    for (Index f = range.begin(); f < range.end(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const auto v = static_cast<size_t>(mesh.F(f, k));
+        Eigen::RowVector3d n = Eigen::RowVector3d::Zero();
+        for (Index i = ptr[v]; i < ptr[v + 1]; ++i) {
+          const auto g = faces[static_cast<size_t>(i)];
+          if (FN.row(g).dot(FN.row(f)) >= cos_crease) n += A(g) * FN.row(g);
+        }
+        const double len = n.norm();
+        CN.row(3 * f + k) = len > 0.0 ? Eigen::RowVector3d(n / len) : Eigen::RowVector3d(FN.row(f));
+      }
+    }
+  });
+  return CN;
+}
+
 Eigen::Matrix4f look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, Eigen::Vector3d up) {
   const Eigen::Vector3d f = (target - eye).normalized();
   if (std::abs(f.dot(up)) > 0.999) up = Eigen::Vector3d(0, 0, f.y() > 0 ? 1 : -1);
@@ -191,6 +224,7 @@ void RenderOptions::validate() const {
     bad("size times supersample must stay within 16384 pixels per side");
   if (!(zoom > 0.05 && zoom < 100.0)) bad("zoom must be in (0.05, 100)");
   if (!(ao_radius_rel > 0.0 && std::isfinite(ao_radius_rel))) bad("ao_radius_rel must be > 0");
+  if (!(crease_angle_deg >= 0.0 && crease_angle_deg <= 180.0)) bad("crease_angle_deg must be in [0, 180]");
   if (!std::isfinite(view.azimuth_deg) || !(std::abs(view.elevation_deg) <= 90.0)) bad("view elevation must be within [-90, 90]");
   if (frame && !(frame->radius > 0.0 && frame->center.allFinite())) bad("frame radius must be > 0");
 }
@@ -247,6 +281,8 @@ Image render_mesh(const TriMesh& mesh, const RenderOptions& options, const RowMa
   // --- geometry on the CPU: normals, occlusion, one vertex record per face corner ---
   const RowMatrixX3d FN = face_normals(mesh);
   const RowMatrixX3d VN = area_weighted_vertex_normals(mesh);
+  const RowMatrixX3d CN = options.shading == Shading::kSmooth ? crease_normals(mesh, FN, options.crease_angle_deg)
+                                                             : RowMatrixX3d();
   const double le = mean_edge_length(mesh);
   const RenderFrame frame = options.frame ? *options.frame : frame_of(mesh);
   VectorXd ao = VectorXd::Ones(mesh.V.rows());
@@ -264,7 +300,7 @@ Image render_mesh(const TriMesh& mesh, const RenderOptions& options, const RowMa
     for (int k = 0; k < 3; ++k) {
       const auto v = mesh.F(f, k);
       float* rec = &vbo[(static_cast<size_t>(f) * 3 + k) * 10];
-      const Eigen::RowVector3d n = options.shading == Shading::kFlat ? FN.row(f) : VN.row(v);
+      const Eigen::RowVector3d n = options.shading == Shading::kFlat ? FN.row(f) : CN.row(3 * f + k);
       for (int c = 0; c < 3; ++c) {
         rec[c] = static_cast<float>(mesh.V(v, c) - frame.center[c]);
         rec[3 + c] = static_cast<float>(n[c]);

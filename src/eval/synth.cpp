@@ -31,7 +31,7 @@ const std::vector<SynthCaseInfo>& case_table() {
        "grid cells per cube edge (12*R^2 faces)", 3.0, 0.3, true, false, false},
       {"torus-ridges", "torus R = 1, r = 0.4 with 24 ridges around the tube", 192,
        "segments around the axis (R*R/3*2 faces)", 3.0, 0.3, false, false, false},
-      {"mesh-bumps", "a given mesh (e.g. fandisk) with small bumps away from its sharp edges", 0,
+      {"mesh-bumps", "a given mesh (e.g. fandisk) with small bumps away from its sharp edges", 1,
        "midpoint subdivisions of the given mesh (4^R times its faces)", 4.0, 0.3, true, false, true},
   };
   return cases;
@@ -320,7 +320,9 @@ SynthResult synthesize(std::string_view name, const SynthParams& params, const T
     if (base_mesh == nullptr) throw InvalidInputError("synth: case '" + r.info.name + "' needs a base mesh (--base FILE)");
     check_mesh(*base_mesh, "synth (base mesh)");
     if (res > 4) throw InvalidInputError("synth: mesh-bumps resolution (subdivisions) must be at most 4");
-    unit = mean_edge_length(*base_mesh);
+    // The texture unit is the edge length after the default subdivisions, so the texture keeps its
+    // size in model units at every resolution.
+    unit = mean_edge_length(*base_mesh) / std::pow(2.0, r.info.default_resolution);
     gt = *base_mesh;
     for (int s = 0; s < res; ++s) gt = subdivide_midpoint(gt);
   } else {

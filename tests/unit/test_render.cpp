@@ -59,6 +59,22 @@ TEST(Render, OptionsChangeThePicture) {
   EXPECT_FALSE(render_mesh(torus_mesh, small()).rgba == render_mesh(torus_mesh, side).rgba);
 }
 
+TEST(Render, SmoothShadingKeepsCreasesSharp) {
+  // On a cube every face is planar: with creases split, smooth shading is exactly flat shading;
+  // averaging across the 90-degree edges (crease 180) rounds them visibly.
+  const TriMesh cube = grid_cube(4);
+  RenderOptions flat = small(), creased = small(), rounded = small();
+  flat.shading = Shading::kFlat;
+  creased.shading = rounded.shading = Shading::kSmooth;
+  rounded.crease_angle_deg = 180.0;
+  const Image a = render_mesh(cube, flat), b = render_mesh(cube, creased), c = render_mesh(cube, rounded);
+  EXPECT_TRUE(a.rgba == b.rgba);
+  EXPECT_FALSE(a.rgba == c.rgba);
+  RenderOptions bad = small();
+  bad.crease_angle_deg = -1;
+  EXPECT_THROW(render_mesh(cube, bad), InvalidInputError);
+}
+
 TEST(Render, FaceColorsShow) {
   const TriMesh s = icosphere(3);
   const RowMatrixX3d red = highlight_colors(s.F.rows(), [&] {

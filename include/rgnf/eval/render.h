@@ -29,7 +29,7 @@ RenderView parse_view(std::string_view text);
 
 enum class Shading {
   kFlat,    ///< one normal per face: every facet visible (honest for normal-filtering results)
-  kSmooth,  ///< area-weighted vertex normals interpolated across faces
+  kSmooth,  ///< area-weighted vertex normals interpolated across faces, split at creases
 };
 
 /// A fixed camera frame (centre and radius of a bounding sphere), so several meshes can be shown
@@ -50,6 +50,7 @@ struct RenderOptions {
   int supersample = 3;               ///< rendered at this factor and box-filtered down (--supersample)
   bool ambient_occlusion = true;     ///< ray-cast per-vertex occlusion (--no-ao turns it off)
   double ao_radius_rel = 8.0;        ///< occlusion ray length in mean edge lengths
+  double crease_angle_deg = 40.0;    ///< smooth shading does not average across edges turning more (--crease-angle)
   double zoom = 1.0;                 ///< > 1 moves the camera closer (--zoom)
   std::optional<RenderFrame> frame;  ///< camera frame; default frame_of(mesh)
   Eigen::Vector3d base_color{0.78, 0.76, 0.72};  ///< sRGB clay colour of faces without a colour
