@@ -1,6 +1,5 @@
 #include "rgnf/smooth/l0.h"
 
-#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include <cmath>
@@ -8,6 +7,7 @@
 #include <vector>
 
 #include "rgnf/errors.h"
+#include "rgnf/linalg/spd_solver.h"
 #include "rgnf/mesh/geometry.h"
 #include "rgnf/mesh/topology.h"
 
@@ -97,7 +97,9 @@ RowMatrixX3d l0_smooth(const TriMesh& mesh, const L0Params& params, const Progre
   const double r[4] = {1.0, -1.0, 1.0, -1.0};  // R_e p = p1 − p2 + p3 − p4
   std::vector<Eigen::Vector4d> coef(quads.size());
   std::vector<Eigen::Triplet<double>> triplets;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  // The matrix keeps its pattern across iterations (setFromTriplets keeps explicit zeros), so the
+  // ordering and symbolic factorisation are done once and every iteration only refactorises.
+  SpdSolver solver(params.solver);
   int it = 0;
   while (beta < params.beta_max) {
     // δ step: keep D_e p only where it is worth its L0 cost.
@@ -118,14 +120,13 @@ RowMatrixX3d l0_smooth(const TriMesh& mesh, const L0Params& params, const Progre
       for (int a = 0; a < 4; ++a)
         for (int b = 0; b < 4; ++b)
           triplets.emplace_back(quads[e].v[a], quads[e].v[b], alpha * r[a] * r[b] + beta * coef[e][a] * coef[e][b]);
-    Eigen::SparseMatrix<double> M(nv, nv);
+    SparseMatrixd M(nv, nv);
     M.setFromTriplets(triplets.begin(), triplets.end());
-    solver.compute(M);
-    if (solver.info() != Eigen::Success)
-      throw SolverError("l0_smooth: the sparse factorisation failed at iteration " + std::to_string(it + 1));
+    if (it == 0) solver.analyse_pattern(M);  // its failures show in factorise's status
+    if (solver.factorise(M) != SolverStatus::kSuccess)
+      solver.throw_if_failed("l0_smooth: factorise at iteration " + std::to_string(it + 1));
     const Eigen::MatrixXd X = solver.solve(rhs);
-    if (solver.info() != Eigen::Success || !X.allFinite())
-      throw SolverError("l0_smooth: the sparse solve failed at iteration " + std::to_string(it + 1));
+    if (!X.allFinite()) throw SolverError("l0_smooth: the sparse solve gave non-finite values at iteration " + std::to_string(it + 1));
     P = X;
     beta *= params.kappa;
     alpha *= params.alpha_decay;

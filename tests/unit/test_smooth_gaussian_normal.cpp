@@ -42,6 +42,15 @@ TEST(GaussianNormal, BlursACubesEdgesTheRollingFilterRestoresThem) {
   EXPECT_LT(er, 0.25 * eg);
 }
 
+TEST(GaussianNormal, WithItsVertexUpdateRoundsACube) {
+  const TriMesh cube = grid_cube(12);
+  const TriMesh out{gaussian_normal_smooth(cube, {3.0, 0.5}), cube.F};
+  const CompareReport r = compare_meshes(out, cube);
+  EXPECT_GT(r.dihedral_error_mean_deg, 20.0) << "the blurred normals round the 90-degree edges";
+  EXPECT_EQ(r.flipped_faces, 0);
+  EXPECT_NEAR(r.volume_change, 0.0, 0.1);
+}
+
 TEST(GaussianNormal, EqualsOneRollingIteration) {
   const TriMesh s = icosphere(2);
   FilterParams fp;

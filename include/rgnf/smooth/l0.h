@@ -22,8 +22,9 @@
 /// recomputed from the current positions every iteration. R_e p = p1 − p2 + p3 − p4.
 /// Defaults follow the paper: λ = 0.02 l̄e² γ̄, α0 = 0.1 γ̄ (γ̄ = mean dihedral turning angle of
 /// the input in radians), β0 = 0.001, β_max = 1000, κ = √2. Every iteration factorises a #V by #V
-/// sparse matrix (Eigen's SimplicialLDLT).
+/// sparse matrix (SpdSolver: CHOLMOD when built in; the pattern is analysed once).
 
+#include "rgnf/linalg/spd_solver.h"
 #include "rgnf/progress.h"
 #include "rgnf/types.h"
 
@@ -36,6 +37,7 @@ struct L0Params {
   double beta0 = 1e-3;       ///< initial β (--beta0)
   double beta_max = 1e3;     ///< stop when β reaches this (--beta-max)
   double kappa = 1.41421356237;  ///< β growth factor κ > 1 (--kappa)
+  SpdBackend solver = SpdBackend::kAuto;  ///< sparse Cholesky of each iteration: CHOLMOD when built in (--solver)
   /// \throw InvalidInputError
   void validate() const;
 };

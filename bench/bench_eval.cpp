@@ -1,0 +1,524 @@
+// bench_eval: the evaluation benchmark. Runs every method on every ground-truth case, tunes each
+// method by the same kind of small grid search on the case (the setting with the lowest mean
+// face-normal error against the ground truth wins; the paper tuned its baselines "to remove the
+// small features as much as possible"), also runs rgnf at the case's suggested default, and writes
+//   OUT/results.md      the tables (linked from docs/evaluation.md and the README)
+//   OUT/results.json    every run of every grid, for checking
+//   OUT/contact_sheet.png, OUT/error_sheet.png   pictures: shaded results, and the normal error
+//                       against the ground truth colour-coded blue (0) to red (>= 30 degrees)
+//
+//   build/bench/bench_eval [--out docs/eval] [--cases a,b] [--quick] [--tile WxH]
+//
+// The rgnf rows use the library calls of `rgnf filter` with its defaults: rolling_guidance_filter,
+// then VertexUpdater (the Poisson update of Eq. 2; factorised once per case and reused by the grid;
+// the reported time includes one factorisation). See docs/evaluation.md for every parameter.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rgnf/errors.h"
+#include "rgnf/eval/image.h"
+#include "rgnf/eval/metrics.h"
+#include "rgnf/eval/render.h"
+#include "rgnf/eval/synth.h"
+#include "rgnf/filter/rolling_guidance.h"
+#include "rgnf/io/mesh_io.h"
+#include "rgnf/mesh/geometry.h"
+#include "rgnf/reconstruct/poisson_reconstructor.h"
+#include "rgnf/reconstruct/vertex_update.h"
+#include "rgnf/smooth/bilateral_mesh.h"
+#include "rgnf/smooth/bilateral_normal.h"
+#include "rgnf/smooth/gaussian_normal.h"
+#include "rgnf/smooth/l0.h"
+#include "rgnf/smooth/laplacian.h"
+
+namespace {
+
+using namespace rgnf;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+struct CaseSpec {
+  std::string id;     // row label
+  std::string synth;  // case name
+  SynthParams params;
+  std::string base;   // shared mesh for needs_base_mesh cases
+};
+
+// One setting of one method and what it gave.
+struct Run {
+  std::string method;
+  std::string label;  // parameters, human-readable
+  nlohmann::json params;
+  CompareReport report;
+  double seconds = 0;
+  RowMatrixX3d V;
+};
+
+struct Setting {
+  std::string label;
+  nlohmann::json params;
+  std::function<RowMatrixX3d(const TriMesh&, double& seconds)> run;
+};
+
+nlohmann::json report_json(const CompareReport& r) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"normal_error_mean_deg", r.normal_error_mean_deg}, {"normal_error_p95_deg", r.normal_error_p95_deg},
+          {"normal_error_max_deg", r.normal_error_max_deg},   {"dist_to_gt_mean", r.dist_to_gt_mean},
+          {"dist_from_gt_mean", r.dist_from_gt_mean},         {"hausdorff", r.hausdorff},
+          {"volume_change", num(r.volume_change)},            {"flipped_faces", r.flipped_faces},
+          {"dihedral_error_mean_deg", num(r.dihedral_error_mean_deg)}};
+}
+
+// The grids: a handful of settings per method around its paper's defaults, the same kind of budget
+// for all (docs/evaluation.md, "Parameter search").
+std::map<std::string, std::vector<Setting>> grids(const SynthResult& c, bool quick) {
+  std::map<std::string, std::vector<Setting>> g;
+  auto timed = [](auto fn) {
+    return [fn](const TriMesh& m, double& s) {
+      const auto t0 = Clock::now();
+      RowMatrixX3d V = fn(m);
+      s = since(t0);
+      return V;
+    };
+  };
+  const std::vector<int> lap_its = quick ? std::vector<int>{2, 8} : std::vector<int>{1, 2, 4, 8, 16, 32, 64};
+  for (const int it : lap_its) {
+    g["laplacian"].push_back({"lambda 0.5, " + std::to_string(it) + " it", {{"lambda", 0.5}, {"iterations", it}},
+                              timed([it](const TriMesh& m) { return laplacian_smooth(m, {0.5, it}); })});
+  }
+  const std::vector<int> tau_its = quick ? std::vector<int>{5, 20} : std::vector<int>{2, 5, 10, 20, 50, 100, 200};
+  for (const int it : tau_its) {
+    g["taubin"].push_back({"lambda 0.5, kPB 0.1, " + std::to_string(it) + " it",
+                           {{"lambda", 0.5}, {"kpb", 0.1}, {"iterations", it}},
+                           timed([it](const TriMesh& m) { return taubin_smooth(m, {0.5, 0.1, it}); })});
+  }
+  for (const double sc : quick ? std::vector<double>{1, 3} : std::vector<double>{1, 2, 3}) {
+    for (const int it : quick ? std::vector<int>{5} : std::vector<int>{3, 10, 30}) {
+      g["bilateral"].push_back({"sigma_c " + fmt("%g", sc) + " le, sigma_s auto, " + std::to_string(it) + " it",
+                                {{"sigma_c", sc}, {"sigma_s", 0.0}, {"iterations", it}},
+                                timed([sc, it](const TriMesh& m) { return bilateral_mesh_denoise(m, {sc, 0.0, it}); })});
+    }
+  }
+  for (const double ss : quick ? std::vector<double>{0.35, 0.7} : std::vector<double>{0.35, 0.5, 0.7}) {
+    for (const int it : quick ? std::vector<int>{20} : std::vector<int>{10, 30, 100}) {
+      g["bilateral-normal"].push_back(
+          {"sigma_c 1 le, sigma_s " + fmt("%g", ss) + ", " + std::to_string(it) + " normal it, 20 vertex it",
+           {{"sigma_c", 1.0}, {"sigma_s", ss}, {"normal_iterations", it}, {"vertex_iterations", 20}},
+           timed([ss, it](const TriMesh& m) { return bilateral_normal_smooth(m, {1.0, ss, it, 20}); })});
+    }
+  }
+  for (const double s : quick ? std::vector<double>{2, 4} : std::vector<double>{1, 2, 3, 4, 6, 8}) {
+    g["gaussian-normal"].push_back({"sigma_s " + fmt("%g", s) + " le, Poisson lambda 0.5",
+                                    {{"sigma_s", s}, {"lambda", 0.5}},
+                                    timed([s](const TriMesh& m) { return gaussian_normal_smooth(m, {s, 0.5}); })});
+  }
+  for (const double l : quick ? std::vector<double>{0.2} : std::vector<double>{0.02, 0.06, 0.2, 0.6, 2.0, 6.0}) {
+    g["l0"].push_back({"lambda " + fmt("%g", l) + " le^2 gamma", {{"lambda", l}},
+                       timed([l](const TriMesh& m) {
+                         L0Params p;
+                         p.lambda_rel = l;
+                         return l0_smooth(m, p);
+                       })});
+  }
+  (void)c;
+  return g;
+}
+
+// Parameters of `best` that sit at the smallest or largest value their grid tried (for parameters
+// the grid varies): a sign that the search might have gone further. Comma-separated, "" if none.
+std::string grid_edge(const nlohmann::json& runs, const std::string& method, const nlohmann::json& best) {
+  std::string out;
+  for (const auto& [key, value] : best.items()) {
+    if (!value.is_number()) continue;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& r : runs) {
+      if (r["method"] != method || !r["params"].contains(key)) continue;
+      lo = std::min(lo, r["params"][key].get<double>());
+      hi = std::max(hi, r["params"][key].get<double>());
+    }
+    const double v = value.get<double>();
+    if (hi > lo && (v == lo || v == hi)) out += (out.empty() ? "" : ", ") + key + (v == lo ? " lowest" : " highest");
+  }
+  return out;
+}
+
+const std::vector<std::string> kMethods = {"laplacian", "taubin", "bilateral", "bilateral-normal", "gaussian-normal", "l0"};
+
+Image labelled(Image img, const std::string& text) {
+  const int scale = std::max(1, img.height / 100);
+  draw_text(img, 4 * scale, 4 * scale, text, scale, {35, 35, 40, 255});
+  return img;
+}
+
+struct Options {
+  std::string out = "docs/eval";
+  std::vector<std::string> cases;
+  bool quick = false;
+  bool sweep = false;
+  bool recon_study = false;
+  int tile_w = 288, tile_h = 216;
+};
+
+// --sweep: how the cases' suggested sigma_s / sigma_r were chosen. The same rgnf pipeline over a
+// grid, on the cases generated with seed 2 (the benchmark itself uses seed 1, so the suggestion is
+// not fitted to the benchmark's own texture). Prints mean normal error against the ground truth.
+int sweep(const std::vector<CaseSpec>& specs) {
+  for (CaseSpec spec : specs) {
+    spec.params.seed = 2;
+    const SynthCaseInfo& info = synth_case(spec.synth);
+    std::optional<TriMesh> base;
+    if (info.needs_base_mesh) base = read_mesh(spec.base);
+    const SynthResult c = synthesize(spec.synth, spec.params, base ? &*base : nullptr);
+    const double unit = c.sigma_s / info.sigma_s;  // mean edge lengths of the input per case unit
+    const PoissonReconstructor recon(c.input, ReconstructParams{});
+    std::printf("%s (seed 2): sigma_s in units of the case's edge length at the default resolution\n", spec.id.c_str());
+    std::printf("  sigma_s \\ sigma_r");
+    const std::vector<double> rs = {0.1, 0.2, 0.3, 0.45, 0.6};  // the paper's range, 0.1 to 0.6
+    for (const double r : rs) std::printf("  %6.2f", r);
+    std::printf("\n");
+    double best = std::numeric_limits<double>::infinity(), bs = 0, br = 0;
+    for (const double s : {2.0, 3.0, 4.0, 6.0, 8.0}) {
+      std::printf("  %8.1f        ", s);
+      for (const double r : rs) {
+        FilterParams fp;
+        fp.sigma_s = s * unit;
+        fp.sigma_r = r;
+        const RowMatrixX3d V = recon.solve(rolling_guidance_filter(c.input, fp).normals);
+        const double e = compare_meshes({V, c.input.F}, c.ground_truth).normal_error_mean_deg;
+        std::printf("  %6.2f", e);
+        std::fflush(stdout);
+        if (e < best) {
+          best = e;
+          bs = s;
+          br = r;
+        }
+      }
+      std::printf("\n");
+    }
+    std::printf("  best: sigma_s %.1f sigma_r %.2f (%.2f deg)\n", bs, br, best);
+  }
+  return 0;
+}
+
+// --recon-study: the same rgnf filter output (case default σs/σr) through Poisson update variants,
+// to separate what the filter gets right from what the vertex update changes. Prints, per case, the
+// normals-only error (filtered normals vs GT) and mesh normal / sharp-edge dihedral errors.
+int recon_study(const std::vector<CaseSpec>& specs) {
+  std::printf("%-18s %9s | %-22s %8s %8s %8s\n", "case", "normals", "update", "mesh", "dihedral", "volume");
+  for (const CaseSpec& spec : specs) {
+    const SynthCaseInfo& info = synth_case(spec.synth);
+    std::optional<TriMesh> base;
+    if (info.needs_base_mesh) base = read_mesh(spec.base);
+    const SynthResult c = synthesize(spec.synth, spec.params, base ? &*base : nullptr);
+    FilterParams fp;
+    fp.sigma_s = c.sigma_s;
+    fp.sigma_r = c.sigma_r;
+    const RowMatrixX3d N = rolling_guidance_filter(c.input, fp).normals;
+    const double normals_only = angles_deg(N, face_normals(c.ground_truth)).mean();
+    for (const TargetMode target : {TargetMode::kRotate, TargetMode::kProject}) {
+      for (const double lambda : {0.5, 0.1, 0.0}) {
+        ReconstructParams rp;
+        rp.target = target;
+        rp.lambda = lambda;
+        const CompareReport r = compare_meshes({PoissonReconstructor(c.input, rp).solve(N), c.input.F}, c.ground_truth);
+        std::printf("%-18s %9.2f | %-8s lambda %-6g %8.2f %8.2f %+7.2f%%\n", spec.id.c_str(), normals_only,
+                    std::string(to_string(target)).c_str(), lambda, r.normal_error_mean_deg,
+                    std::isfinite(r.dihedral_error_mean_deg) ? r.dihedral_error_mean_deg : 0.0, 100.0 * r.volume_change);
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_eval: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--out") {
+      opt.out = value();
+    } else if (a == "--cases") {
+      std::stringstream s(value());
+      for (std::string c; std::getline(s, c, ',');) opt.cases.push_back(c);
+    } else if (a == "--quick") {
+      opt.quick = true;
+    } else if (a == "--sweep") {
+      opt.sweep = true;
+    } else if (a == "--recon-study") {
+      opt.recon_study = true;
+    } else if (a == "--tile") {
+      if (std::sscanf(value().c_str(), "%dx%d", &opt.tile_w, &opt.tile_h) != 2) {
+        std::fprintf(stderr, "bench_eval: --tile WxH\n");
+        return 2;
+      }
+    } else {
+      std::fprintf(stderr, "usage: bench_eval [--out DIR] [--cases id,id] [--quick] [--tile WxH] [--sweep] [--recon-study]\n");
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  const std::string shared = RGNF_SHARED_DIR;
+  std::vector<CaseSpec> specs = {
+      {"sphere-bumps", "sphere-bumps", {}, ""},
+      {"sphere-two-scale", "sphere-two-scale", {}, ""},
+      {"cube-bumps", "cube-bumps", {}, ""},
+      {"cube-bumps+noise", "cube-bumps", {.noise = 0.2}, ""},
+      {"cube-engraved", "cube-engraved", {}, ""},
+      {"torus-ridges", "torus-ridges", {}, ""},
+      {"fandisk-bumps", "mesh-bumps", {}, shared + "/meshes/fandisk.off"},
+  };
+  if (!opt.cases.empty()) {
+    std::vector<CaseSpec> chosen;
+    for (const auto& id : opt.cases) {
+      auto it = std::find_if(specs.begin(), specs.end(), [&](const CaseSpec& s) { return s.id == id; });
+      if (it == specs.end()) {
+        std::fprintf(stderr, "bench_eval: unknown case '%s'\n", id.c_str());
+        return 2;
+      }
+      chosen.push_back(*it);
+    }
+    specs = chosen;
+  }
+  if (opt.sweep) return sweep(specs);
+  if (opt.recon_study) return recon_study(specs);
+  std::filesystem::create_directories(opt.out);
+  const auto t_all = Clock::now();
+
+  nlohmann::json all = nlohmann::json::object();
+  std::ostringstream md_cases, md_summary;
+  std::vector<Image> shaded_rows, error_rows;
+  RenderOptions ro;
+  ro.width = opt.tile_w;
+  ro.height = opt.tile_h;
+  ro.supersample = 2;
+  const std::vector<std::string> columns = {"input", "ground truth", "laplacian", "taubin", "bilateral",
+                                            "bilateral-normal", "gaussian-normal", "l0", "rgnf (default)", "rgnf (tuned)"};
+  struct SummaryRow {
+    std::string id;
+    bool strict;  // sharp edges or two scales: rgnf must be the lowest
+    std::map<std::string, double> err;
+  };
+  std::vector<SummaryRow> summary;
+
+  for (const CaseSpec& spec : specs) {
+    const auto t_case = Clock::now();
+    std::optional<TriMesh> base;
+    const SynthCaseInfo& info = synth_case(spec.synth);
+    if (info.needs_base_mesh) {
+      try {
+        base = read_mesh(spec.base);
+      } catch (const Error& e) {
+        std::fprintf(stderr, "bench_eval: skipping %s: %s\n", spec.id.c_str(), e.what());
+        continue;
+      }
+    }
+    const SynthResult c = synthesize(spec.synth, spec.params, base ? &*base : nullptr);
+    std::fprintf(stderr, "== %s: %lld faces, suggested sigma_s %.2f sigma_r %.2f\n", spec.id.c_str(),
+                 static_cast<long long>(c.input.F.rows()), c.sigma_s, c.sigma_r);
+    nlohmann::json jc = {{"case", spec.synth},
+                         {"noise", spec.params.noise},
+                         {"faces", c.input.F.rows()},
+                         {"vertices", c.input.V.rows()},
+                         {"suggested_sigma_s", c.sigma_s},
+                         {"suggested_sigma_r", c.sigma_r},
+                         {"runs", nlohmann::json::array()}};
+    std::map<std::string, Run> best;
+    auto consider = [&](Run run) {
+      jc["runs"].push_back({{"method", run.method}, {"params", run.params}, {"seconds", run.seconds},
+                            {"metrics", report_json(run.report)}});
+      std::fprintf(stderr, "  %-18s %-58s normal err %6.2f  %.2f s\n", run.method.c_str(), run.label.c_str(),
+                   run.report.normal_error_mean_deg, run.seconds);
+      auto it = best.find(run.method);
+      if (it == best.end() || run.report.normal_error_mean_deg < it->second.report.normal_error_mean_deg)
+        best[run.method] = std::move(run);
+    };
+    {
+      Run in{"input", "-", nlohmann::json::object(), compare_meshes(c.input, c.ground_truth), 0.0, c.input.V};
+      best["input"] = in;
+    }
+    for (auto& [method, settings] : grids(c, opt.quick)) {
+      for (auto& s : settings) {
+        double seconds = 0;
+        RowMatrixX3d V = s.run(c.input, seconds);
+        consider({method, s.label, s.params, compare_meshes({V, c.input.F}, c.ground_truth), seconds, std::move(V)});
+      }
+    }
+    // rgnf: the calls of `rgnf filter` with its defaults: the filter, then the VertexUpdater
+    // (Poisson update, Eq. 2), factorised once per case.
+    const auto t_fact = Clock::now();
+    const VertexUpdater recon(c.input, ReconstructParams{});
+    const double factor_s = since(t_fact);
+    auto run_rgnf = [&](const std::string& method, double sigma_s, double sigma_r) {
+      FilterParams fp;
+      fp.sigma_s = sigma_s;
+      fp.sigma_r = sigma_r;
+      const auto t0 = Clock::now();
+      const FilterResult fr = rolling_guidance_filter(c.input, fp);
+      RowMatrixX3d V = recon.solve(fr.normals);
+      const double s = since(t0) + factor_s;
+      consider({method, "sigma_s " + fmt("%.2f", sigma_s) + " le, sigma_r " + fmt("%g", sigma_r) + ", 5 it",
+                {{"sigma_s", sigma_s}, {"sigma_r", sigma_r}, {"iterations", fp.iterations}},
+                compare_meshes({V, c.input.F}, c.ground_truth), s, std::move(V)});
+    };
+    run_rgnf("rgnf (default)", c.sigma_s, c.sigma_r);
+    for (const double s : opt.quick ? std::vector<double>{3} : std::vector<double>{2, 4, 6})
+      for (const double r : opt.quick ? std::vector<double>{0.3} : std::vector<double>{0.2, 0.3, 0.45})
+        run_rgnf("rgnf (tuned)", s, r);
+
+    // --- tables ---
+    const Run& def = best.at("rgnf (default)");
+    double best_baseline = std::numeric_limits<double>::infinity();
+    std::string best_name;
+    for (const auto& m : kMethods) {
+      if (best.count(m) && best.at(m).report.normal_error_mean_deg < best_baseline) {
+        best_baseline = best.at(m).report.normal_error_mean_deg;
+        best_name = m;
+      }
+    }
+    const bool strict = info.sharp_edges || info.two_scale;
+    const double e = def.report.normal_error_mean_deg;
+    const bool pass = strict ? e < best_baseline : e <= 1.1 * best_baseline;
+    md_cases << "### " << spec.id << "\n\n"
+             << info.description << (spec.params.noise > 0 ? ", plus Gaussian noise " + fmt("%g", spec.params.noise) + " le along the normals" : "")
+             << ". " << c.input.F.rows() << " faces; suggested sigma_s " << fmt("%.2f", c.sigma_s) << " le, sigma_r "
+             << fmt("%g", c.sigma_r) << ".\n\n"
+             << "| method | parameters (best of its grid) | normal err mean (deg) | p95 | dist to GT mean (le) | GT to mesh mean (le) | Hausdorff (le) | volume change | flips | sharp-edge dihedral err (deg) | seconds |\n"
+             << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& name : {"input", "laplacian", "taubin", "bilateral", "bilateral-normal", "gaussian-normal", "l0",
+                             "rgnf (default)", "rgnf (tuned)"}) {
+      if (!best.count(name)) continue;
+      const Run& r = best.at(name);
+      const auto& q = r.report;
+      const bool is_best = std::string(name) != "input" && q.normal_error_mean_deg <= std::min(best_baseline, e) + 1e-12;
+      const std::string edge = std::string(name) == "input" || std::string(name) == "rgnf (default)"
+                                   ? ""
+                                   : grid_edge(jc["runs"], name, r.params);
+      md_cases << "| " << name << " | " << r.label << (edge.empty() ? "" : " (grid edge: " + edge + ")") << " | " << (is_best ? "**" : "") << fmt("%.2f", q.normal_error_mean_deg)
+               << (is_best ? "**" : "") << " | " << fmt("%.2f", q.normal_error_p95_deg) << " | "
+               << fmt("%.3f", q.dist_to_gt_mean) << " | " << fmt("%.3f", q.dist_from_gt_mean) << " | "
+               << fmt("%.2f", q.hausdorff) << " | " << fmt("%+.2f%%", 100.0 * q.volume_change) << " | " << q.flipped_faces
+               << " | " << (std::isfinite(q.dihedral_error_mean_deg) ? fmt("%.2f", q.dihedral_error_mean_deg) : "-")
+               << " | " << (std::string(name) == "input" ? "-" : fmt("%.2f", r.seconds)) << " |\n";
+    }
+    md_cases << "\n" << (strict ? "Sharp edges or two scales: rgnf at the case default must have the lowest normal error. "
+                                : "Smooth case: rgnf at the case default must be within 10% of the best. ")
+             << "rgnf (default) " << fmt("%.2f", e) << " vs best baseline " << best_name << " "
+             << fmt("%.2f", best_baseline) << ": **" << (pass ? "met" : "not met") << "**.\n\n";
+    SummaryRow row{spec.id, strict, {}};
+    for (const auto& [name, r] : best) row.err[name] = r.report.normal_error_mean_deg;
+    summary.push_back(row);
+    jc["best"] = nlohmann::json::object();
+    for (const auto& [name, r] : best)
+      jc["best"][name] = {{"params", r.params}, {"seconds", r.seconds}, {"metrics", report_json(r.report)}};
+    jc["acceptance"] = {{"strict", strict}, {"rgnf_default", e}, {"best_baseline", best_name},
+                        {"best_baseline_error", best_baseline}, {"met", pass}};
+    all[spec.id] = jc;
+
+    // --- pictures: one row per case, the same camera for every column ---
+    ro.frame = frame_of(c.ground_truth);
+    const RowMatrixX3d Ngt = face_normals(c.ground_truth);
+    std::vector<Image> shaded, errors;
+    for (const auto& col : columns) {
+      TriMesh m{col == "ground truth" ? c.ground_truth.V : (col == "input" ? c.input.V : best.at(col).V), c.input.F};
+      std::string caption = col == "input" ? spec.id : col;
+      if (best.count(col) && col != "input") caption += " " + fmt("%.2f", best.at(col).report.normal_error_mean_deg);
+      shaded.push_back(labelled(render_mesh(m, ro), caption));
+      const RowMatrixX3d colors = angle_colors(angles_deg(face_normals(m), Ngt), 30.0);
+      errors.push_back(labelled(render_mesh(m, ro, &colors), caption));
+    }
+    shaded_rows.push_back(tile_images(shaded, static_cast<int>(shaded.size()), 2));
+    error_rows.push_back(tile_images(errors, static_cast<int>(errors.size()), 2));
+    std::fprintf(stderr, "  (%s took %.1f s)\n", spec.id.c_str(), since(t_case));
+  }
+
+  // --- summary ---
+  md_summary << "| case | input | laplacian | taubin | bilateral | bilateral-normal | gaussian-normal | l0 | rgnf (default) | rgnf (tuned) | criterion |\n"
+             << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& row : summary) {
+    double best_baseline = std::numeric_limits<double>::infinity();
+    for (const auto& m : kMethods)
+      if (row.err.count(m)) best_baseline = std::min(best_baseline, row.err.at(m));
+    const double e = row.err.at("rgnf (default)");
+    md_summary << "| " << row.id;
+    for (const auto& name : {"input", "laplacian", "taubin", "bilateral", "bilateral-normal", "gaussian-normal", "l0",
+                             "rgnf (default)", "rgnf (tuned)"}) {
+      const double v = row.err.count(name) ? row.err.at(name) : NAN;
+      const bool b = std::string(name) != "input" && v <= std::min(best_baseline, e) + 1e-12;
+      md_summary << " | " << (b ? "**" : "") << fmt("%.2f", v) << (b ? "**" : "");
+    }
+    const bool pass = row.strict ? e < best_baseline : e <= 1.1 * best_baseline;
+    md_summary << " | " << (row.strict ? "lowest" : "within 10%") << ": " << (pass ? "met" : "**not met**") << " |\n";
+  }
+
+  // --- pictures ---
+  if (!shaded_rows.empty()) {
+    auto sheet = [&](const std::vector<Image>& rows, const std::string& title) {
+      const int w = rows[0].width;
+      int h = 0;
+      for (const auto& r : rows) h += r.height;
+      const int scale = std::max(1, opt.tile_h / 120);
+      const int head = text_height(scale) + 8 * scale;
+      Image out(w, h + head, {255, 255, 255, 255});
+      draw_text(out, 4 * scale, 4 * scale, title, scale, {20, 20, 25, 255});
+      int y = head;
+      for (const auto& r : rows) {
+        blit(out, r, 0, y);
+        y += r.height;
+      }
+      return out;
+    };
+    write_png(opt.out + "/contact_sheet.png",
+              sheet(shaded_rows, "rgnf evaluation: every method at its best setting (number: mean normal error vs GT, deg)"));
+    write_png(opt.out + "/error_sheet.png",
+              sheet(error_rows, "normal error against the ground truth: blue 0 deg ... red 30 deg or more"));
+  }
+
+  const double total = since(t_all);
+  std::ofstream md(opt.out + "/results.md");
+  md << "# Evaluation results\n\n"
+     << "Written by `build/bench/bench_eval" << (opt.quick ? " --quick" : "") << "` (bench/bench_eval.cpp); how the "
+     << "cases, metrics, baselines and the parameter search work is in [docs/evaluation.md](../evaluation.md). "
+     << "Each method ran over its grid on each case and the setting with the lowest mean face-normal error against "
+     << "the ground truth is shown; rgnf also at the case's suggested default. Distances are in mean edge lengths "
+     << "(le) of the ground truth. Total run time " << fmt("%.0f", total) << " s on this machine (timings are "
+     << "wall-clock and noisy on a shared machine).\n\n"
+     << "## Mean face-normal error against the ground truth (degrees, lower is better)\n\n"
+     << md_summary.str() << "\n"
+     << "![contact sheet](contact_sheet.png)\n\n![normal error](error_sheet.png)\n\n"
+     << "## Per case\n\n"
+     << md_cases.str();
+  md.close();
+  std::ofstream(opt.out + "/results.json") << all.dump(1) << "\n";
+  std::fprintf(stderr, "wrote %s/results.md, results.json, contact_sheet.png, error_sheet.png in %.0f s\n", opt.out.c_str(), total);
+  return 0;
+}

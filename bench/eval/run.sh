@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The evaluation benchmark in one command: builds bench_eval (and rgnf) in build/, runs every method
+# on every ground-truth case with its documented parameter search, and writes docs/eval/
+# (results.md, results.json, contact_sheet.png, error_sheet.png) plus the README's before/after
+# pictures made with `rgnf render`. About 20 minutes on 2 cores.
+#   bench/eval/run.sh            full run
+#   bench/eval/run.sh --quick    two settings per method (a smoke run, minutes)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+if [ ! -f build/CMakeCache.txt ]; then
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+fi
+ninja -C build bench_eval rgnf
+OUT=docs/eval
+mkdir -p "$OUT"
+build/bench/bench_eval --out "$OUT" "$@"
+bench/eval/readme_pictures.sh "$OUT"
