@@ -391,8 +391,8 @@ int main(int argc, char** argv) {
                 compare_meshes({V, c.input.F}, c.ground_truth), s, std::move(V)});
     };
     run_rgnf("rgnf (default)", c.sigma_s, c.sigma_r);
-    for (const double s : opt.quick ? std::vector<double>{3} : std::vector<double>{2, 4, 6})
-      for (const double r : opt.quick ? std::vector<double>{0.3} : std::vector<double>{0.2, 0.3, 0.45})
+    for (const double s : opt.quick ? std::vector<double>{4} : std::vector<double>{2, 4, 8})
+      for (const double r : opt.quick ? std::vector<double>{0.3} : std::vector<double>{0.15, 0.3, 0.6})
         run_rgnf("rgnf (tuned)", s, r);
 
     // --- tables ---

@@ -13,5 +13,8 @@ fi
 ninja -C build bench_eval rgnf
 OUT=docs/eval
 mkdir -p "$OUT"
+# One BLAS thread: CHOLMOD's (L0's and the Poisson update's) supernodal kernels otherwise spin on a
+# shared 2-core machine; every method then runs on the same terms.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 build/bench/bench_eval --out "$OUT" "$@"
 bench/eval/readme_pictures.sh "$OUT"

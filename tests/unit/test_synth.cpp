@@ -137,7 +137,8 @@ TEST(Synth, SuggestedSigmaScalesWithResolution) {
   const SynthResult a = synthesize("sphere-bumps", {.resolution = 4});
   const SynthResult b = synthesize("sphere-bumps", {.resolution = 5});
   EXPECT_NEAR(a.sigma_s / b.sigma_s, a.mean_edge_length > 0 ? b.mean_edge_length / a.mean_edge_length : 0, 0.05);
-  EXPECT_NEAR(b.sigma_s, synth_case("sphere-bumps").sigma_s, 0.3);  // default resolution
+  // At the default resolution: the case's value, a little less as the texture lengthens the edges.
+  EXPECT_NEAR(b.sigma_s / synth_case("sphere-bumps").sigma_s, 1.0, 0.06);
 }
 
 TEST(Synth, AmplitudeScalesTheTexture) {
