@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "rgnf/errors.h"
@@ -116,12 +117,17 @@ void RoiParams::validate() const {
   if (fixed_rings != 1 && fixed_rings != 2) {
     throw InvalidInputError("RoiParams: fixed_rings must be 1 or 2, got " + std::to_string(fixed_rings));
   }
+  if (feather_rings < 0 || feather_rings > 1000) {
+    throw InvalidInputError("RoiParams: feather_rings must be in [0, 1000], got " + std::to_string(feather_rings));
+  }
 }
 
 struct RoiEditor::Impl {
   TriMesh mesh;
   Index regions = 0;
+  RoiParams params;
   std::vector<char> free;
+  VectorXi depth;
   Index nfree = 0;
   VectorXi region;
   std::vector<Index> rings;
@@ -190,6 +196,41 @@ RoiEditor::RoiEditor(const TriMesh& mesh, std::vector<std::vector<Index>> region
                             std::to_string(params.fixed_rings) +
                             " boundary ring(s) are fixed: select a larger region or use --fixed-rings 1");
   }
+  // Ring distance of the free vertices from the fixed set (multi-source breadth-first search).
+  s.params = params;
+  s.depth = VectorXi::Zero(nv);
+  {
+    std::vector<Index> ptr(static_cast<size_t>(nv) + 1, 0);
+    for (Index e = 0; e < E.rows(); ++e) {
+      ++ptr[E(e, 0) + 1];
+      ++ptr[E(e, 1) + 1];
+    }
+    for (Index v = 0; v < nv; ++v) ptr[v + 1] += ptr[v];
+    std::vector<std::int32_t> adj(static_cast<size_t>(ptr[nv]));
+    std::vector<Index> fill(ptr.begin(), ptr.end() - 1);
+    for (Index e = 0; e < E.rows(); ++e) {
+      adj[fill[E(e, 0)]++] = E(e, 1);
+      adj[fill[E(e, 1)]++] = E(e, 0);
+    }
+    std::vector<std::int32_t> queue;
+    queue.reserve(static_cast<size_t>(nv));
+    for (Index v = 0; v < nv; ++v) {
+      s.depth[v] = s.free[v] ? -1 : 0;
+      if (!s.free[v]) queue.push_back(static_cast<std::int32_t>(v));
+    }
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const std::int32_t u = queue[head];
+      for (Index k = ptr[u]; k < ptr[u + 1]; ++k) {
+        const std::int32_t w = adj[k];
+        if (s.depth[w] >= 0) continue;
+        s.depth[w] = s.depth[u] + 1;
+        queue.push_back(w);
+      }
+    }
+    // Free vertices no fixed vertex reaches (a region covering whole components) are fully inside.
+    for (Index v = 0; v < nv; ++v)
+      if (s.depth[v] < 0) s.depth[v] = std::numeric_limits<std::int32_t>::max();
+  }
   s.rec = std::make_unique<PoissonReconstructor>(mesh, reconstruct, fixed, progress);
 }
 
@@ -210,13 +251,19 @@ VectorXd RoiEditor::face_t(const std::vector<double>& region_t) const {
     }
   }
   const Index nf = s.mesh.num_faces();
+  const int F = s.params.feather_rings;
+  auto vertex_t = [&](std::int32_t v) {
+    const std::int32_t r = s.region[v];
+    if (r < 0) return 1.0;
+    if (F == 0) return region_t[r];
+    const double x = std::min(1.0, static_cast<double>(s.depth[v]) / static_cast<double>(F + 1));
+    const double w = x * x * (3.0 - 2.0 * x);  // smoothstep
+    return 1.0 + w * (region_t[r] - 1.0);
+  };
   VectorXd T(nf);
   for (Index f = 0; f < nf; ++f) {
     double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t r = s.region[s.mesh.F(f, k)];
-      sum += r >= 0 ? region_t[r] : 1.0;
-    }
+    for (int k = 0; k < 3; ++k) sum += vertex_t(s.mesh.F(f, k));
     T[f] = sum / 3.0;
   }
   return T;
@@ -237,6 +284,7 @@ Index RoiEditor::num_regions() const { return impl_->regions; }
 const std::vector<char>& RoiEditor::free_mask() const { return impl_->free; }
 Index RoiEditor::num_free() const { return impl_->nfree; }
 const VectorXi& RoiEditor::vertex_region() const { return impl_->region; }
+const VectorXi& RoiEditor::free_depth() const { return impl_->depth; }
 const std::vector<Index>& RoiEditor::ring_sizes() const { return impl_->rings; }
 
 RoiSeamReport RoiEditor::seam_report(const RowMatrixX3d& edited) const {
@@ -268,12 +316,14 @@ RoiSeamReport RoiEditor::seam_report(const RowMatrixX3d& edited) const {
     const double change = std::abs(out - in);
     if (nfixed > 0) {
       ++rep.seam_edges;
+      rep.seam_max_increase_deg = std::max(rep.seam_max_increase_deg, out - in);
       rep.seam_max_change_deg = std::max(rep.seam_max_change_deg, change);
       rep.seam_max_dihedral_deg = std::max(rep.seam_max_dihedral_deg, out);
       rep.seam_input_max_dihedral_deg = std::max(rep.seam_input_max_dihedral_deg, in);
     } else {
       ++rep.inside_edges;
       rep.inside_max_change_deg = std::max(rep.inside_max_change_deg, change);
+      rep.inside_max_dihedral_deg = std::max(rep.inside_max_dihedral_deg, out);
     }
   }
   return rep;

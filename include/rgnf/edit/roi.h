@@ -13,7 +13,11 @@
 /// for any t per region. Each face takes the mean of its corners' t, a corner outside every region
 /// counting t = 1 (the input's own gradients); a face touching a free vertex has all its corners
 /// in S, so inside one region it takes exactly that region's t. Where regions overlap, the later
-/// region's t wins.
+/// region's t wins. With feather_rings = F > 0 a vertex's t ramps from 1 to its region's t over
+/// the first F + 1 rings of free vertices (smoothstep of the ring distance from the fixed ones):
+/// the paper's regions are cut with the full t right at the rim, which folds the surface where the
+/// rim crosses texture whose sign the edit flips; a ramp spreads that change (measured in
+/// docs/applications.md).
 
 #include <memory>
 #include <string>
@@ -48,8 +52,9 @@ std::vector<Index> region_from_sphere(const TriMesh& mesh, const Eigen::RowVecto
 
 /// Parameters of ROI editing; fields map 1:1 to CLI flags of `rgnf edit` and Python kwargs.
 struct RoiParams {
-  int fixed_rings = 1;  ///< rings of the regions' boundary vertices held fixed, 1 or 2 (--fixed-rings, fixed_rings)
-  /// \throw InvalidInputError unless fixed_rings is 1 or 2.
+  int fixed_rings = 2;  ///< rings of the regions' boundary vertices held fixed, 1 or 2 (--fixed-rings, fixed_rings)
+  int feather_rings = 3;  ///< rings of free vertices over which t ramps up from 1, 0 = none (the paper) (--feather-rings, feather_rings)
+  /// \throw InvalidInputError unless fixed_rings is 1 or 2 and feather_rings in [0, 1000].
   void validate() const;
 };
 
@@ -59,11 +64,13 @@ struct RoiParams {
 /// band where the moving surface joins the fixed one. "Inside" edges have four free vertices.
 struct RoiSeamReport {
   Index seam_edges = 0;
-  double seam_max_change_deg = 0.0;       ///< max over seam edges of |θ_out − θ_in|: the jump the edit adds at the rim
+  double seam_max_increase_deg = 0.0;     ///< max over seam edges of θ_out − θ_in (>= 0): the sharpest jump the edit adds at the rim
+  double seam_max_change_deg = 0.0;       ///< max over seam edges of |θ_out − θ_in|
   double seam_max_dihedral_deg = 0.0;     ///< max θ_out over seam edges
   double seam_input_max_dihedral_deg = 0.0;  ///< max θ_in over the same edges
   Index inside_edges = 0;
   double inside_max_change_deg = 0.0;     ///< max |θ_out − θ_in| inside the regions (what the edit does on purpose)
+  double inside_max_dihedral_deg = 0.0;   ///< max θ_out inside the regions
   double moved_max = 0.0;                 ///< largest vertex displacement, model units
 };
 
@@ -80,7 +87,8 @@ class RoiEditor {
   RoiEditor(RoiEditor&&) noexcept;
   RoiEditor& operator=(RoiEditor&&) noexcept;
 
-  /// Per-face t for one t per region (#F): mean of the corners' t, 1 outside the regions.
+  /// Per-face t for one t per region (#F): mean of the corners' t, 1 outside the regions (and
+  /// ramped by feather_rings).
   /// \throw InvalidInputError unless region_t has one finite value per region.
   VectorXd face_t(const std::vector<double>& region_t) const;
 
@@ -97,10 +105,13 @@ class RoiEditor {
   Index num_free() const;
   /// Per vertex: the region it belongs to (the last one listing it), or -1. #V.
   const VectorXi& vertex_region() const;
+  /// Per vertex: the ring distance from the nearest non-free vertex (0 for non-free ones). #V.
+  const VectorXi& free_depth() const;
   /// Vertices per fixed ring inside S (ring 1 first).
   const std::vector<Index>& ring_sizes() const;
 
-  /// Seam figures of `edited` (#V by 3) against the input. O(#E).
+  /// Seam figures of `edited` (#V by 3) against the input. O(#E). Any positions of this mesh can be
+  /// measured over this editor's seam band (e.g. a global edit, for comparison).
   RoiSeamReport seam_report(const RowMatrixX3d& edited) const;
 
  private:
