@@ -7,15 +7,15 @@
 /// the baseline), and record per vertex, in b's local frame (t1, t2, n),
 ///   ξ_i = δ_i(x) − δ_i(b)   (the coating: difference of uniform Laplacian coordinates
 ///                            δ_i(x) = x_i − mean of i's neighbours; units of length)
-///   d_i = x_i − b_i         (the same coating as a displacement, used as a weak anchor).
+///   d_i = x_i − b_i         (the same coating as a displacement).
 /// Apply onto a target with base b': rotate ξ and d into b''s frames (ξ'_i, d'_i) and solve the
 /// least-squares system
 ///   min_x  Σ_i |δ_i(x) − (δ_i(b') + ξ'_i)|²  +  w² Σ_i |x_i − (b'_i + d'_i)|²,
 /// i.e. (LᵀL + w² I) x = Lᵀ(L b' + ξ') + w² (b' + d') with the uniform Laplacian L of the target, one
-/// SPD factorisation per target connectivity. The Laplacian term carries the coating's shape, the
-/// weak anchor (w ≪ 1) only the lowest frequencies (translation, global drift), which Laplacian
-/// coordinates leave undetermined. Both terms are met exactly by the source when the target is the
-/// source's own base, so a mesh's own coating on its own base returns the mesh.
+/// SPD factorisation per target connectivity. The Laplacian term carries the coating's finest
+/// frequencies, the displacement term the rest and the translation, which Laplacian coordinates
+/// leave undetermined (w sets the split). Both terms are met exactly by the source when the target
+/// is the source's own base, so a mesh's own coating on its own base returns the mesh.
 ///
 /// Same connectivity: vertex i of the target takes coating i; the local frame's tangent t1 points to a
 /// neighbour chosen from the connectivity alone (the corner after i in i's first face), so the frames
@@ -114,11 +114,13 @@ CoatingCorrespondence parse_coating_correspondence(std::string_view name);
 
 /// Parameters of applying a coating; fields map 1:1 to CLI flags and Python kwargs.
 struct CoatingApplyParams {
-  /// w: weight of the displacement anchor against the Laplacian term (--anchor-weight,
+  /// w: weight of the displacement term against the Laplacian term (--anchor-weight,
   /// anchor_weight), dimensionless, > 0. Shape components whose uniform-Laplacian eigenvalue is
-  /// below about w (wavelengths beyond roughly 3/√w edge lengths) follow the displacement; the
-  /// others the Laplacian coordinates.
-  double anchor_weight = 0.01;
+  /// below about w follow the displacement coating, the others the Laplacian coordinates; w → 0 is
+  /// Sorkine et al.'s reconstruction from Laplacian coordinates alone (translation fixed). Default
+  /// 1: on our procedural cases it transfers the texture between differently curved or differently
+  /// meshed bases with less normal error than w ≪ 1 (docs/applications.md has the sweep).
+  double anchor_weight = 1.0;
   CoatingCorrespondence correspondence = CoatingCorrespondence::kAuto;  ///< (--correspondence, correspondence)
   bool align = true;  ///< closest point only: similarity alignment of the target base (--no-align, align)
   SpdBackend solver = SpdBackend::kAuto;  ///< sparse Cholesky backend (--solver, solver)
