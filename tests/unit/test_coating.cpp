@@ -166,16 +166,45 @@ TEST(Coating, SharpTargetRgnPeelingBeatsLaplacianPeeling) {
   const RowMatrixX3i& F = s.cube.base.F;
   const RowMatrixX3d& truth = s.cube.textured.V;
   const double le = mean_edge_length(s.cube.base);
+  // Faces touching the cube's edges (a corner with two coordinates at ±1) against the others.
+  std::vector<char> at_edge(static_cast<size_t>(F.rows()), 0);
+  for (Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::RowVector3d q = s.cube.base.V.row(F(f, k)).cwiseAbs();
+      at_edge[f] |= ((q.array() - 1.0).abs() < 1e-12).count() >= 2;
+    }
+  }
   auto run = [&](const PeelParams& p, const char* name) {
     const Coating coating = extract_coating(s.source, p);
-    const RowMatrixX3d X = apply_coating(TriMesh{peel(s.cube.base, p), F}, coating);
+    const RowMatrixX3d target_base = peel(s.cube.base, p);
+    const RowMatrixX3d X = apply_coating(TriMesh{target_base, F}, coating);
     const double err = normal_error_deg(X, truth, F);
-    std::printf("[figure] sphere -> sharp cube, %s: mean normal error %.3f deg (max %.2f), mean vertex distance "
-                "%.3f edge lengths\n",
-                name, err, max_normal_error_deg(X, truth, F), (X - truth).rowwise().norm().mean() / le);
+    const RowMatrixX3d N = face_normals(TriMesh{X, F}), Nt = face_normals(TriMesh{truth, F});
+    const RowMatrixX3d Nb = face_normals(TriMesh{target_base, F}), Nc = face_normals(s.cube.base);
+    auto angle = [](const Eigen::RowVector3d& a, const Eigen::RowVector3d& b) {
+      return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / test::kPi;
+    };
+    double edge_sum = 0.0, rest_sum = 0.0, base_edge_sum = 0.0;
+    Index edge_count = 0;
+    for (Index f = 0; f < F.rows(); ++f) {
+      (at_edge[f] ? edge_sum : rest_sum) += angle(N.row(f), Nt.row(f));
+      if (at_edge[f]) base_edge_sum += angle(Nb.row(f), Nc.row(f));
+      edge_count += at_edge[f];
+    }
+    std::printf("[figure] sphere -> sharp cube, %s: mean normal error %.3f deg (max %.2f; at the cube's edges %.2f, "
+                "elsewhere %.2f), mean vertex distance %.3f edge lengths; target base %.3f edge lengths from the cube, its "
+                "normals %.2f deg off the cube's at the edges\n",
+                name, err, max_normal_error_deg(X, truth, F), edge_sum / static_cast<double>(edge_count),
+                rest_sum / static_cast<double>(F.rows() - edge_count), (X - truth).rowwise().norm().mean() / le,
+                (target_base - s.cube.base.V).rowwise().norm().mean() / le,
+                base_edge_sum / static_cast<double>(edge_count));
     return err;
   };
   const double rgn = run(rgn_peel(), "rgn peel sigma_s=4");
+  // E_smooth (λ = 0.5) rounds the cube's edges in the target's base by several degrees; λ = 0 keeps them.
+  PeelParams plain = rgn_peel();
+  plain.reconstruct.lambda = 0.0;
+  const double rgn0 = run(plain, "rgn peel sigma_s=4 lambda=0");
   double best_laplacian = 1e9;
   for (const int it : {5, 10, 20}) {
     const std::string name = "laplacian peel " + std::to_string(it) + " iterations";
@@ -183,6 +212,7 @@ TEST(Coating, SharpTargetRgnPeelingBeatsLaplacianPeeling) {
   }
   std::printf("[figure] bare cube against the truth: %.3f deg\n", normal_error_deg(s.cube.base.V, truth, F));
   EXPECT_LT(rgn, 0.5 * best_laplacian);
+  EXPECT_LT(rgn0, rgn);
 }
 
 TEST(Coating, TargetWithOtherConnectivity) {
@@ -212,6 +242,52 @@ TEST(Coating, TargetWithOtherConnectivity) {
                 info.max_distance);
     EXPECT_LT(err, 0.25 * bare);
   }
+}
+
+TEST(Coating, AnchorWeightSweep) {
+  // What w does (docs/applications.md): mean normal error against the truth of three transfers,
+  // each with the RGN peel and with the exact base ("oracle": the error of the transfer alone).
+  const std::vector<double> weights{0.01, 0.1, 0.3, 1.0, 3.0, 100.0};
+  const PeelParams peel_params = rgn_peel();
+  // Sphere -> ellipsoid, same connectivity.
+  const test::BumpyCase src = test::bumpy_sphere(5, 24.0, 0.5);
+  TriMesh ellipsoid = src.base;
+  const Eigen::RowVector3d axes(1.4, 1.0, 0.7);
+  for (Index v = 0; v < ellipsoid.V.rows(); ++v) ellipsoid.V.row(v) = ellipsoid.V.row(v).cwiseProduct(axes);
+  RowMatrixX3d truth_e = ellipsoid.V;
+  for (Index v = 0; v < truth_e.rows(); ++v)
+    truth_e.row(v) += src.height[v] * ellipsoid.V.row(v).cwiseQuotient(axes.cwiseProduct(axes)).normalized();
+  const Coating coating = extract_coating(src.textured, peel_params), oracle = coating_from_base(src.textured, src.base.V);
+  const TriMesh ellipsoid_base{peel(ellipsoid, peel_params), ellipsoid.F};
+  // Sphere -> cube-sphere n = 30, other connectivity.
+  TriMesh other = grid_cube(30);
+  RowMatrixX3d truth_o(other.V.rows(), 3);
+  const double a = 0.5 * mean_edge_length(src.base);
+  for (Index v = 0; v < other.V.rows(); ++v) {
+    const Eigen::RowVector3d u = other.V.row(v).normalized();
+    other.V.row(v) = 1.3 * u;
+    truth_o.row(v) = 1.3 * u * (1.0 + a * test::sphere_bump(u, 24.0, false));
+  }
+  const TriMesh other_base{peel(other, peel_params), other.F};
+  // Cube-sphere -> sharp cube.
+  const SharpCase s = sharp_case();
+  const Coating sharp = extract_coating(s.source, peel_params);
+  const TriMesh cube_base{peel(s.cube.base, peel_params), s.cube.base.F};
+  std::vector<double> other_err;
+  for (const double w : weights) {
+    CoatingApplyParams ap;
+    ap.anchor_weight = w;
+    const double e1 = normal_error_deg(apply_coating(ellipsoid_base, coating, ap), truth_e, ellipsoid.F);
+    const double e1o = normal_error_deg(apply_coating(ellipsoid, oracle, ap), truth_e, ellipsoid.F);
+    const double e2 = normal_error_deg(apply_coating(other_base, coating, ap), truth_o, other.F);
+    const double e2o = normal_error_deg(apply_coating(other, oracle, ap), truth_o, other.F);
+    const double e3 = normal_error_deg(apply_coating(cube_base, sharp, ap), s.cube.textured.V, s.cube.base.F);
+    std::printf("[figure] anchor weight %g: ellipsoid %.3f (oracle %.3f), other connectivity %.3f (oracle %.3f), "
+                "sharp cube %.3f deg\n",
+                w, e1, e1o, e2, e2o, e3);
+    other_err.push_back(e2);
+  }
+  EXPECT_LT(other_err[3], other_err[0]);  // w = 1 beats Laplacian coordinates alone across meshes
 }
 
 TEST(Coating, FileRoundTripIsExact) {
