@@ -211,41 +211,61 @@ class ClusterBackend final : public FilterBackendImpl {
     split_group(cell, s, e);
   }
 
+  // Per group, the neighbour cells within R and their classes. The cells near a coarse cell are
+  // found once and shared by its groups (groups are contiguous per cell); cells run in parallel,
+  // each writing its own list, concatenated in cell order (the same result for any thread count).
   void build_cell_classes() {
     const Index ncells = grid_.num_cells();
     std::vector<Box> cell_box(static_cast<size_t>(ncells));
-    for (Index c = 0; c < ncells; ++c)
-      for (std::int32_t i = grid_.cell_begin(c); i < grid_.cell_begin(c + 1); ++i)
-        cell_box[c].add(column(0)[i], column(1)[i], column(2)[i]);
+    tbb::parallel_for(tbb::blocked_range<Index>(0, ncells, 64), [&](const tbb::blocked_range<Index>& cells) {
+      for (Index c = cells.begin(); c < cells.end(); ++c)
+        for (std::int32_t i = grid_.cell_begin(c); i < grid_.cell_begin(c + 1); ++i)
+          cell_box[c].add(column(0)[i], column(1)[i], column(2)[i]);
+    });
+    std::vector<std::int32_t> cell_groups(static_cast<size_t>(ncells) + 1, 0);
+    for (const Group& g : groups_) ++cell_groups[g.cell + 1];
+    for (Index c = 0; c < ncells; ++c) cell_groups[c + 1] += cell_groups[c];
     const double R = kExactRadius;
-    group_cells_begin_.assign(groups_.size() + 1, 0);
-    group_cells_.clear();
-    std::vector<CellRow> rows;
-    for (size_t gi = 0; gi < groups_.size(); ++gi) {
-      const Group& g = groups_[gi];
-      group_cells_begin_[gi] = static_cast<std::int32_t>(group_cells_.size());
-      neighbour_rows(grid_, grid_.cell_coords(g.cell), R, rows);
-      for (const CellRow& row : rows) {
-        const auto [b, e] = grid_.cell_range(row.z, row.y, row.x0, row.x1);
-        for (Index c = b; c < e; ++c) {
-          const Box& cb = cell_box[c];
-          // Nearest distance, and the largest over centres in cb of the distance to g.box.
-          double dmin2 = 0.0, ddir2 = 0.0;
-          for (int d = 0; d < 3; ++d) {
-            const double gap = std::max(0.0, std::max(cb.lo(d) - g.box.hi(d), g.box.lo(d) - cb.hi(d)));
-            const double dir = std::max(0.0, std::max(g.box.lo(d) - cb.lo(d), cb.hi(d) - g.box.hi(d)));
-            dmin2 += gap * gap;
-            ddir2 += dir * dir;
+    std::vector<std::vector<std::uint32_t>> lists(groups_.size());
+    tbb::parallel_for(tbb::blocked_range<Index>(0, ncells, 8), [&](const tbb::blocked_range<Index>& cells) {
+      std::vector<CellRow> rows;
+      std::vector<std::int32_t> near;
+      for (Index cell = cells.begin(); cell < cells.end(); ++cell) {
+        if (cell_groups[cell] == cell_groups[cell + 1]) continue;
+        near.clear();
+        neighbour_rows(grid_, grid_.cell_coords(cell), R, rows);
+        for (const CellRow& row : rows) {
+          const auto [b, e] = grid_.cell_range(row.z, row.y, row.x0, row.x1);
+          for (Index c = b; c < e; ++c) near.push_back(static_cast<std::int32_t>(c));
+        }
+        for (std::int32_t gi = cell_groups[cell]; gi < cell_groups[cell + 1]; ++gi) {
+          const Group& g = groups_[gi];
+          std::vector<std::uint32_t>& list = lists[gi];
+          for (const std::int32_t c : near) {
+            const Box& cb = cell_box[c];
+            // Nearest distance, and the largest over centres in cb of the distance to g.box.
+            double dmin2 = 0.0, ddir2 = 0.0;
+            for (int d = 0; d < 3; ++d) {
+              const double gap = std::max(0.0, std::max(cb.lo(d) - g.box.hi(d), g.box.lo(d) - cb.hi(d)));
+              const double dir = std::max(0.0, std::max(g.box.lo(d) - cb.lo(d), cb.hi(d) - g.box.hi(d)));
+              dmin2 += gap * gap;
+              ddir2 += dir * dir;
+            }
+            if (dmin2 > R * R) continue;
+            CellClass k = kMixed;
+            if (ddir2 < kNearRadius * kNearRadius) k = kAllNear;
+            else if (dmin2 >= kNearRadius * kNearRadius) k = ddir2 <= R * R ? kAllFarWithin : kAllFar;
+            list.push_back(static_cast<std::uint32_t>(c) << 2 | k);
           }
-          if (dmin2 > R * R) continue;
-          CellClass k = kMixed;
-          if (ddir2 < kNearRadius * kNearRadius) k = kAllNear;
-          else if (dmin2 >= kNearRadius * kNearRadius) k = ddir2 <= R * R ? kAllFarWithin : kAllFar;
-          group_cells_.push_back(static_cast<std::uint32_t>(c) << 2 | k);
         }
       }
-    }
-    group_cells_begin_[groups_.size()] = static_cast<std::int32_t>(group_cells_.size());
+    });
+    group_cells_begin_.assign(groups_.size() + 1, 0);
+    for (size_t gi = 0; gi < groups_.size(); ++gi)
+      group_cells_begin_[gi + 1] = group_cells_begin_[gi] + static_cast<std::int32_t>(lists[gi].size());
+    group_cells_.resize(static_cast<size_t>(group_cells_begin_.back()));
+    for (size_t gi = 0; gi < groups_.size(); ++gi)
+      std::copy(lists[gi].begin(), lists[gi].end(), group_cells_.begin() + group_cells_begin_[gi]);
   }
 
   // --- fine clusters: bisection of each coarse cell's faces -----------------------------------
@@ -296,9 +316,8 @@ class ClusterBackend final : public FilterBackendImpl {
         }
         F.mass[k] = W;
         F.first[k] = WP;
-        write_record(W > 0.0 ? Vec6(WP / W) : position(F.begin[k]), [&](auto&& acc) {
-          for (std::int32_t i = F.begin[k]; i < F.begin[k + 1]; ++i) acc(i);
-        }, &F.rec[static_cast<size_t>(k) * kClusterRecord]);
+        write_record(W > 0.0 ? Vec6(WP / W) : position(F.begin[k]), &F.begin[k], 1,
+                     &F.rec[static_cast<size_t>(k) * kClusterRecord]);
       }
     });
   }
@@ -318,21 +337,11 @@ class ClusterBackend final : public FilterBackendImpl {
       std::array<float, 6> lo, hi;
       lo.fill(1e30f);
       hi.fill(-1e30f);
-      Vec3 vs = Vec3::Zero(), ulo = Vec3::Constant(1e300), uhi = Vec3::Constant(-1e300);
-      double vn = 0.0;
       for (std::int32_t q = b; q < e; ++q) {
         const std::int32_t i = index[q];
         for (int d = 0; d < 6; ++d) {
           lo[d] = std::min(lo[d], column(d)[i]);
           hi[d] = std::max(hi[d], column(d)[i]);
-        }
-        const Vec3 v(column(6)[i], column(7)[i], column(8)[i]);
-        const double len = v.norm();
-        vs += v;
-        vn += len;
-        if (len > 0.0) {
-          ulo = ulo.cwiseMin(v / len);
-          uhi = uhi.cwiseMax(v / len);
         }
       }
       int axis = 0;
@@ -342,6 +351,22 @@ class ClusterBackend final : public FilterBackendImpl {
         if (ratio > worst) {
           worst = ratio;
           axis = d;
+        }
+      }
+      // Signal coherence is only needed once the cluster is small enough in space and guide.
+      Vec3 vs = Vec3::Zero(), ulo = Vec3::Constant(1e300), uhi = Vec3::Constant(-1e300);
+      double vn = 0.0;
+      if (worst <= 1.0 && signal_splits < kMaxSignalSplits) {
+        for (std::int32_t q = b; q < e; ++q) {
+          const std::int32_t i = index[q];
+          const Vec3 v(column(6)[i], column(7)[i], column(8)[i]);
+          const double len = v.norm();
+          vs += v;
+          vn += len;
+          if (len > 0.0) {
+            ulo = ulo.cwiseMin(v / len);
+            uhi = uhi.cwiseMax(v / len);
+          }
         }
       }
       std::int32_t s = -1;
@@ -428,21 +453,35 @@ class ClusterBackend final : public FilterBackendImpl {
     C.mass.resize(static_cast<size_t>(nk));
     C.first.resize(static_cast<size_t>(nk));
     tbb::parallel_for(tbb::blocked_range<Index>(0, nk, 16), [&](const tbb::blocked_range<Index>& ks) {
+      std::vector<std::int32_t>& ranges = workspaces_.local().ranges;
       for (Index k = ks.begin(); k < ks.end(); ++k) {
         double W = 0.0;
         Vec6 WP = Vec6::Zero();
+        ranges.clear();
         for (std::int32_t i = C.begin[k]; i < C.begin[k + 1]; ++i) {
-          W += F.mass[child_[i]];
-          WP += F.first[child_[i]];
+          const std::int32_t f = child_[i];
+          W += F.mass[f];
+          WP += F.first[f];
+          if (!ranges.empty() && ranges.back() == F.begin[f]) ranges.back() = F.begin[f + 1];
+          else {
+            ranges.push_back(F.begin[f]);
+            ranges.push_back(F.begin[f + 1]);
+          }
         }
         C.mass[k] = W;
         C.first[k] = WP;
-        write_record(W > 0.0 ? Vec6(WP / W) : position(F.begin[child_[C.begin[k]]]), [&](auto&& acc) {
-          for (std::int32_t i = C.begin[k]; i < C.begin[k + 1]; ++i)
-            for (std::int32_t j = F.begin[child_[i]]; j < F.begin[child_[i] + 1]; ++j) acc(j);
-        }, &C.rec[static_cast<size_t>(k) * kClusterRecord]);
+        write_record(W > 0.0 ? Vec6(WP / W) : position(F.begin[child_[C.begin[k]]]), ranges.data(),
+                     static_cast<int>(ranges.size() / 2), &C.rec[static_cast<size_t>(k) * kClusterRecord]);
       }
     });
+    // Fine records in coarse-cluster order (a permutation inside each cell), so a coarse cluster's
+    // children are one contiguous run for the kernel.
+    resize_huge(fine_rec_scratch_, F.rec.size());
+    tbb::parallel_for(tbb::blocked_range<Index>(0, F.size(), 256), [&](const tbb::blocked_range<Index>& ks) {
+      for (Index i = ks.begin(); i < ks.end(); ++i)
+        std::copy_n(F.record(child_[i]), kClusterRecord, &fine_rec_scratch_[static_cast<size_t>(i) * kClusterRecord]);
+    });
+    fine_.rec.swap(fine_rec_scratch_);
   }
 
   // Guide centre of fine cluster k.
@@ -489,33 +528,16 @@ class ClusterBackend final : public FilterBackendImpl {
     emit(b, e);
   }
 
-  // Moments of a cluster with centre mu over the face positions that for_each_face visits; writes
-  // the record (centre, Cholesky factor U of I - Σ, V0, M1, |V0|).
-  template <class ForEachFace>
-  void write_record(const Vec6& mu, const ForEachFace& for_each_face, float* rec) const {
-    // Accumulated by hand (fixed-size Eigen products do not vectorise in the generic build).
-    double v0[3] = {0, 0, 0}, m1[3][6] = {}, cov[21] = {}, mass = 0.0;
-    for_each_face([&](std::int32_t i) {
-      double dlt[6];
-      double d2 = 0.0;
-      for (int d = 0; d < 6; ++d) {
-        dlt[d] = column(d)[i] - mu(d);
-        d2 += dlt[d] * dlt[d];
-      }
-      const double damp = std::exp(-0.5 * d2);
-      const double wa = area_[i] * damp;
-      for (int c = 0; c < 3; ++c) {
-        const double vt = column(6 + c)[i] * damp;
-        v0[c] += vt;
-        for (int d = 0; d < 6; ++d) m1[c][d] += vt * dlt[d];
-      }
-      int q = 0;
-      for (int r = 0; r < 6; ++r) {
-        const double wr = wa * dlt[r];
-        for (int s = r; s < 6; ++s) cov[q++] += wr * dlt[s];
-      }
-      mass += wa;
-    });
+  // Moments of a cluster with centre mu over the faces in `ranges` (pairs [b, e) of current
+  // positions); writes the record (centre, Cholesky factor U of I - Σ, V0, M1, |V0|).
+  void write_record(const Vec6& mu, const std::int32_t* ranges, int num_ranges, float* rec) const {
+    float muf[6];
+    for (int d = 0; d < 6; ++d) muf[d] = static_cast<float>(mu(d));
+    double m[kMomentCount] = {};
+    cluster_moments(faces(), area_.data(), ranges, num_ranges, muf, m);
+    const double* v0 = m;
+    const double* cov = m + 21;
+    const double mass = m[42];
     Mat6 B = Mat6::Identity();
     const double inv = mass > 0.0 ? 1.0 / mass : 0.0;
     for (int r = 0, q = 0; r < 6; ++r)
@@ -531,8 +553,7 @@ class ClusterBackend final : public FilterBackendImpl {
     for (int r = 0; r < 6; ++r)
       for (int s = r; s < 6; ++s) rec[q++] = static_cast<float>(U(r, s));
     for (int c = 0; c < 3; ++c) rec[q++] = static_cast<float>(v0[c]);
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 6; ++d) rec[q++] = static_cast<float>(m1[c][d]);
+    for (int k = 0; k < 18; ++k) rec[q++] = static_cast<float>(m[3 + k]);
     rec[q++] = static_cast<float>(std::sqrt(v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]));
     while (q < kClusterRecord) rec[q++] = 0.0f;
   }
@@ -568,7 +589,7 @@ class ClusterBackend final : public FilterBackendImpl {
             add(coarse_.record(k), 1);
             continue;
           }
-          for (std::int32_t i = coarse_.begin[k]; i < coarse_.begin[k + 1]; ++i) add(fine_.record(child_[i]), 1);
+          add(fine_.record(coarse_.begin[k]), coarse_.begin[k + 1] - coarse_.begin[k]);  // children, contiguous
         }
       }
     }
@@ -667,6 +688,7 @@ class ClusterBackend final : public FilterBackendImpl {
   std::vector<std::int32_t> group_cells_begin_; // per group: range into group_cells_
   std::vector<std::uint32_t> group_cells_;      // neighbour cell << 2 | CellClass
   std::vector<std::int32_t> child_;             // per iteration: fine clusters in coarse-cluster order
+  std::vector<float> fine_rec_scratch_;
   std::vector<std::int32_t> slot_end_, count_;  // scratch of the cluster builds
   Clusters fine_, coarse_;
   tbb::enumerable_thread_specific<Workspace> workspaces_;

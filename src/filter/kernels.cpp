@@ -199,6 +199,44 @@ void ClusterSums3(const float* targets, size_t stride, int n, const RecordRun* r
   }
 }
 
+// Moments of one cluster (see cluster_moments): per lane float accumulators, masked tail.
+void ClusterMoments(const PointArrays& s, const float* area, const std::int32_t* ranges, int num_ranges,
+                    const float* mu, double* acc) {
+  const hn::ScalableTag<float> d;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  const auto scale = hn::Set(d, kNegHalfLog2e);
+  const float* col[6] = {s.px, s.py, s.pz, s.gx, s.gy, s.gz};
+  const float* sig[3] = {s.vx, s.vy, s.vz};
+  for (int q = 0; q < num_ranges; ++q) {
+    const std::int32_t b = ranges[2 * q], e = ranges[2 * q + 1];
+    hn::Vec<decltype(d)> a[kMomentCount];
+    for (auto& v : a) v = hn::Zero(d);
+    for (std::int32_t j = b; j < e; j += lanes) {
+      const auto m = hn::FirstN(d, static_cast<size_t>(e - j));
+      hn::Vec<decltype(d)> dl[6];
+      auto d2 = hn::Zero(d);
+      for (int k = 0; k < 6; ++k) {
+        dl[k] = hn::IfThenElseZero(m, hn::Sub(hn::LoadU(d, col[k] + j), hn::Set(d, mu[k])));
+        d2 = hn::MulAdd(dl[k], dl[k], d2);
+      }
+      const auto w = hn::IfThenElseZero(m, Exp2NonPositive(d, hn::Mul(d2, scale)));
+      for (int c = 0; c < 3; ++c) {
+        const auto vt = hn::Mul(w, hn::IfThenElseZero(m, hn::LoadU(d, sig[c] + j)));
+        a[c] = hn::Add(a[c], vt);
+        for (int k = 0; k < 6; ++k) a[3 + 6 * c + k] = hn::MulAdd(vt, dl[k], a[3 + 6 * c + k]);
+      }
+      const auto wa = hn::Mul(w, hn::IfThenElseZero(m, hn::LoadU(d, area + j)));
+      int t = 21;
+      for (int r = 0; r < 6; ++r) {
+        const auto wr = hn::Mul(wa, dl[r]);
+        for (int c = r; c < 6; ++c, ++t) a[t] = hn::MulAdd(wr, dl[c], a[t]);
+      }
+      a[42] = hn::Add(a[42], wa);
+    }
+    for (int k = 0; k < kMomentCount; ++k) acc[k] += hn::GetLane(hn::SumOfLanes(d, a[k]));
+  }
+}
+
 }  // namespace rgnf::detail::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -207,6 +245,12 @@ namespace rgnf::detail {
 HWY_EXPORT(ExactSums);
 HWY_EXPORT(ClusterSums);
 HWY_EXPORT(ClusterSums3);
+HWY_EXPORT(ClusterMoments);
+
+void cluster_moments(const PointArrays& s, const float* area, const std::int32_t* ranges, int num_ranges,
+                     const float* mu, double* acc) {
+  HWY_DYNAMIC_DISPATCH(ClusterMoments)(s, area, ranges, num_ranges, mu, acc);
+}
 
 void cluster_sums(const float* targets, size_t stride, int n, const RecordRun* runs, int num_runs, float* sums,
                   bool use_guide) {

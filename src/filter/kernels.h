@@ -48,4 +48,12 @@ struct RecordRun {
 void cluster_sums(const float* targets, size_t stride, int n, const RecordRun* runs, int num_runs, float* sums,
                   bool use_guide);
 
+/// Damped moments of a cluster about its centre mu (6 floats) over the sources in the half-open
+/// `ranges` (pairs [b, e) into `s`, weights `area`): with δ = p_j - mu and w_j = exp(-|δ|²/2), ADDS
+/// Σ w v (acc[0..2]), Σ w v δᵀ (acc[3..20], 3x6 row-major), Σ a w δ δᵀ (acc[21..41], upper triangle
+/// row by row) and Σ a w (acc[42]). Float lanes within a range, double across ranges.
+inline constexpr int kMomentCount = 43;
+void cluster_moments(const PointArrays& s, const float* area, const std::int32_t* ranges, int num_ranges,
+                     const float* mu, double* acc);
+
 }  // namespace rgnf::detail

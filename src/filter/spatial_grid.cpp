@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/parallel_sort.h>
+
 namespace rgnf::detail {
 
 SpatialGrid::SpatialGrid(const RowMatrixX3d& P, double cell) {
@@ -13,13 +15,14 @@ SpatialGrid::SpatialGrid(const RowMatrixX3d& P, double cell) {
   if (!(cell_ > 0.0)) cell_ = 1.0;
   for (int d = 0; d < 3; ++d) dims_[d] = static_cast<std::int64_t>(std::floor((hi(d) - origin_(d)) / cell_)) + 1;
 
-  // Sort (key, index) pairs: ties keep index order, so the result is the same on every run.
+  // Sort (key, index) pairs: the pairs are distinct, so the result is the same on every run and for
+  // any thread count.
   std::vector<std::pair<std::int64_t, std::int32_t>> k(static_cast<size_t>(n));
   for (Index i = 0; i < n; ++i) {
     const auto c = coords_of(P.row(i));
     k[i] = {key(c[0], c[1], c[2]), static_cast<std::int32_t>(i)};
   }
-  std::sort(k.begin(), k.end());
+  tbb::parallel_sort(k.begin(), k.end());
   order_.resize(static_cast<size_t>(n));
   for (Index i = 0; i < n; ++i) order_[i] = k[i].second;
   for (Index i = 0; i < n; ++i) {
@@ -30,6 +33,12 @@ SpatialGrid::SpatialGrid(const RowMatrixX3d& P, double cell) {
     }
   }
   starts_.push_back(static_cast<std::int32_t>(n));
+  const std::int64_t rows = dims_[1] * dims_[2];
+  if (rows <= 4 * static_cast<std::int64_t>(keys_.size()) + 4096) {
+    row_first_.assign(static_cast<size_t>(rows) + 1, static_cast<std::int32_t>(keys_.size()));
+    for (size_t c = keys_.size(); c-- > 0;) row_first_[keys_[c] / dims_[0]] = static_cast<std::int32_t>(c);
+    for (std::int64_t r = rows; r-- > 0;) row_first_[r] = std::min(row_first_[r], row_first_[r + 1]);
+  }
   coords_.resize(keys_.size());
   for (size_t c = 0; c < keys_.size(); ++c) {
     const std::int64_t k = keys_[c];
@@ -49,8 +58,14 @@ std::pair<Index, Index> SpatialGrid::cell_range(std::int64_t z, std::int64_t y, 
   x0 = std::max<std::int64_t>(x0, 0);
   x1 = std::min<std::int64_t>(x1, dims_[0] - 1);
   if (x0 > x1) return {0, 0};
-  const auto b = std::lower_bound(keys_.begin(), keys_.end(), key(x0, y, z));
-  const auto e = std::upper_bound(b, keys_.end(), key(x1, y, z));
+  auto lo = keys_.begin(), hi = keys_.end();
+  if (!row_first_.empty()) {
+    const std::int64_t r = z * dims_[1] + y;
+    lo = keys_.begin() + row_first_[r];
+    hi = keys_.begin() + row_first_[r + 1];
+  }
+  const auto b = std::lower_bound(lo, hi, key(x0, y, z));
+  const auto e = std::upper_bound(b, hi, key(x1, y, z));
   return {b - keys_.begin(), e - keys_.begin()};
 }
 

@@ -44,6 +44,9 @@ class SpatialGrid {
   std::vector<std::int64_t> keys_;
   std::vector<std::int32_t> starts_;
   std::vector<std::array<std::int64_t, 3>> coords_;  // per occupied cell
+  // Per (y, z) row, the first occupied cell at or after it (size rows + 1), when the grid is small
+  // enough; cell_range then searches one row's cells instead of all of them.
+  std::vector<std::int32_t> row_first_;
 };
 
 /// For a target cell at grid coordinates `t` and a cutoff `radius` (same units as the grid), the
