@@ -60,4 +60,10 @@ expect_error 2 "same file" synth cube-bumps -o "$WORK/x.ply" --gt "$WORK/x.ply"
 expect_error 3 "no folder" synth cube-bumps -o "$WORK/no/such/x.ply"
 expect_error 3 "" synth mesh-bumps --base "$WORK/missing.off" -o "$WORK/x.ply"
 [ -e "$WORK/x.ply" ] && fail "a failed synth left $WORK/x.ply"
+
+# The bundled default mesh (README, quickstart) is exactly what its documented command makes.
+BUNDLED="$(dirname "$0")/../../data/default_input.ply"
+run synth cube-engraved -o "$WORK/default.ply" --seed 1
+[ "$rc" -eq 0 ] || fail "synth cube-engraved exit $rc: $err"
+cmp -s "$WORK/default.ply" "$BUNDLED" || fail "data/default_input.ply differs from 'rgnf synth cube-engraved --seed 1'"
 finish
