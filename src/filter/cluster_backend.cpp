@@ -60,6 +60,23 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // Axis-aligned box in scaled spatial coordinates.
 struct Box {
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  float lof[3] = {0, 0, 0}, hif[3] = {0, 0, 0};  // lo, hi in float (set by finish())
+  void finish() {
+    for (int d = 0; d < 3; ++d) {
+      lof[d] = static_cast<float>(lo(d));
+      hif[d] = static_cast<float>(hi(d));
+    }
+  }
+  // Squared distance of a record's centre to the box, branch-free in float (the candidate tests
+  // run once per group and coarse cluster).
+  float distance2f(const float* p) const {
+    float s = 0.0f;
+    for (int d = 0; d < 3; ++d) {
+      const float g = std::max(0.0f, std::max(lof[d] - p[d], p[d] - hif[d]));
+      s += g * g;
+    }
+    return s;
+  }
   void add(double x, double y, double z) {
     lo = lo.cwiseMin(Vec3(x, y, z));
     hi = hi.cwiseMax(Vec3(x, y, z));
@@ -115,19 +132,21 @@ class ClusterBackend final : public FilterBackendImpl {
     for (int b = 0; b < 9; ++b) std::fill_n(soa_.begin() + b * stride_ + nf, kKernelPadding, b < 3 ? 1e30f : 0.0f);
     const double mean_area = in.A.mean() > 0 ? in.A.mean() : 1.0;
     const Vec3 centre = 0.5 * (in.C.colwise().minCoeff() + in.C.colwise().maxCoeff()).transpose();
-    for (Index i = 0; i < nf; ++i) {
-      const auto f = grid_.order()[i];
-      const double a = in.A(f) / mean_area;
-      for (int d = 0; d < 3; ++d) {
-        column(d)[i] = static_cast<float>((in.C(f, d) - centre(d)) / in.sigma_s);
-        column(3 + d)[i] = 0.0f;
-        column(6 + d)[i] = static_cast<float>(in.N(f, d) * a);
+    tbb::parallel_for(tbb::blocked_range<Index>(0, nf, 4096), [&](const tbb::blocked_range<Index>& r) {
+      for (Index i = r.begin(); i < r.end(); ++i) {
+        const auto f = grid_.order()[i];
+        const double a = in.A(f) / mean_area;
+        for (int d = 0; d < 3; ++d) {
+          column(d)[i] = static_cast<float>((in.C(f, d) - centre(d)) / in.sigma_s);
+          column(3 + d)[i] = 0.0f;
+          column(6 + d)[i] = static_cast<float>(in.N(f, d) * a);
+        }
+        area_[i] = static_cast<float>(a);
+        face_[i] = f;
+        sorted_[i] = static_cast<std::int32_t>(i);
+        where_[i] = static_cast<std::int32_t>(i);
       }
-      area_[i] = static_cast<float>(a);
-      face_[i] = f;
-      sorted_[i] = static_cast<std::int32_t>(i);
-      where_[i] = static_cast<std::int32_t>(i);
-    }
+    });
     build_groups();
     build_cell_classes();
   }
@@ -135,9 +154,11 @@ class ClusterBackend final : public FilterBackendImpl {
   void iterate(const RowMatrixX3d* guide, RowMatrixX3d& out, const std::function<void(double)>& progress) override {
     const Index nf = static_cast<Index>(face_.size());
     use_guide_ = guide != nullptr && std::isfinite(in_.sigma_r);
-    for (Index i = 0; i < nf; ++i)
-      for (int d = 0; d < 3; ++d)
-        column(3 + d)[i] = use_guide_ ? static_cast<float>((*guide)(face_[i], d) / in_.sigma_r) : 0.0f;
+    tbb::parallel_for(tbb::blocked_range<Index>(0, nf, 4096), [&](const tbb::blocked_range<Index>& r) {
+      for (Index i = r.begin(); i < r.end(); ++i)
+        for (int d = 0; d < 3; ++d)
+          column(3 + d)[i] = use_guide_ ? static_cast<float>((*guide)(face_[i], d) / in_.sigma_r) : 0.0f;
+    });
     build_fine();
     build_coarse();
     progress(0.1);
@@ -199,6 +220,7 @@ class ClusterBackend final : public FilterBackendImpl {
     int axis;
     const double ext = (box.hi - box.lo).maxCoeff(&axis);
     if (e - b <= kMaxGroupTargets || ext <= 0.0) {
+      box.finish();
       groups_.push_back({cell, b, e, box});
       return;
     }
@@ -562,7 +584,7 @@ class ClusterBackend final : public FilterBackendImpl {
 
   void evaluate_group(Index gi, Workspace& ws, RowMatrixX3d& out) const {
     const Group& g = groups_[gi];
-    const double R2 = kExactRadius * kExactRadius, N2 = kNearRadius * kNearRadius;
+    const float R2f = static_cast<float>(kExactRadius * kExactRadius), N2f = static_cast<float>(kNearRadius * kNearRadius);
     ws.runs.clear();
     auto add = [&](const float* rec, std::int32_t count) {
       if (count <= 0) return;
@@ -580,12 +602,12 @@ class ClusterBackend final : public FilterBackendImpl {
         add(coarse_.record(coarse_.cell_begin[c]), coarse_.cell_begin[c + 1] - coarse_.cell_begin[c]);
       } else if (cls == kAllFar) {
         for (std::int32_t k = coarse_.cell_begin[c]; k < coarse_.cell_begin[c + 1]; ++k)
-          if (g.box.distance2(coarse_.record(k)) <= R2) add(coarse_.record(k), 1);
+          if (g.box.distance2f(coarse_.record(k)) <= R2f) add(coarse_.record(k), 1);
       } else {
         for (std::int32_t k = coarse_.cell_begin[c]; k < coarse_.cell_begin[c + 1]; ++k) {
-          const double d2 = g.box.distance2(coarse_.record(k));
-          if (d2 > R2) continue;
-          if (d2 >= N2) {
+          const float d2 = g.box.distance2f(coarse_.record(k));
+          if (d2 > R2f) continue;
+          if (d2 >= N2f) {
             add(coarse_.record(k), 1);
             continue;
           }
