@@ -234,8 +234,9 @@ class ClusterBackend final : public FilterBackendImpl {
   }
 
   // Per group, the neighbour cells within R and their classes. The cells near a coarse cell are
-  // found once and shared by its groups (groups are contiguous per cell); cells run in parallel,
-  // each writing its own list, concatenated in cell order (the same result for any thread count).
+  // found once and shared by its groups (groups are contiguous per cell). Two parallel passes over
+  // the cells, one counting and one writing at the counted offsets, so the lists are never held
+  // twice and the result is the same for any thread count.
   void build_cell_classes() {
     const Index ncells = grid_.num_cells();
     std::vector<Box> cell_box(static_cast<size_t>(ncells));
@@ -248,8 +249,8 @@ class ClusterBackend final : public FilterBackendImpl {
     for (const Group& g : groups_) ++cell_groups[g.cell + 1];
     for (Index c = 0; c < ncells; ++c) cell_groups[c + 1] += cell_groups[c];
     const double R = kExactRadius;
-    std::vector<std::vector<std::uint32_t>> lists(groups_.size());
-    tbb::parallel_for(tbb::blocked_range<Index>(0, ncells, 8), [&](const tbb::blocked_range<Index>& cells) {
+    // Calls emit(group, entry) for every neighbour cell within R of each group of the cells.
+    auto classify = [&](const tbb::blocked_range<Index>& cells, auto&& emit) {
       std::vector<CellRow> rows;
       std::vector<std::int32_t> near;
       for (Index cell = cells.begin(); cell < cells.end(); ++cell) {
@@ -262,7 +263,6 @@ class ClusterBackend final : public FilterBackendImpl {
         }
         for (std::int32_t gi = cell_groups[cell]; gi < cell_groups[cell + 1]; ++gi) {
           const Group& g = groups_[gi];
-          std::vector<std::uint32_t>& list = lists[gi];
           for (const std::int32_t c : near) {
             const Box& cb = cell_box[c];
             // Nearest distance, and the largest over centres in cb of the distance to g.box.
@@ -277,17 +277,27 @@ class ClusterBackend final : public FilterBackendImpl {
             CellClass k = kMixed;
             if (ddir2 < kNearRadius * kNearRadius) k = kAllNear;
             else if (dmin2 >= kNearRadius * kNearRadius) k = ddir2 <= R * R ? kAllFarWithin : kAllFar;
-            list.push_back(static_cast<std::uint32_t>(c) << 2 | k);
+            emit(gi, static_cast<std::uint32_t>(c) << 2 | k);
           }
         }
       }
-    });
+    };
     group_cells_begin_.assign(groups_.size() + 1, 0);
-    for (size_t gi = 0; gi < groups_.size(); ++gi)
-      group_cells_begin_[gi + 1] = group_cells_begin_[gi] + static_cast<std::int32_t>(lists[gi].size());
+    tbb::parallel_for(tbb::blocked_range<Index>(0, ncells, 8), [&](const tbb::blocked_range<Index>& cells) {
+      classify(cells, [&](std::int32_t gi, std::uint32_t) { ++group_cells_begin_[gi + 1]; });
+    });
+    for (size_t gi = 0; gi < groups_.size(); ++gi) group_cells_begin_[gi + 1] += group_cells_begin_[gi];
     group_cells_.resize(static_cast<size_t>(group_cells_begin_.back()));
-    for (size_t gi = 0; gi < groups_.size(); ++gi)
-      std::copy(lists[gi].begin(), lists[gi].end(), group_cells_.begin() + group_cells_begin_[gi]);
+    tbb::parallel_for(tbb::blocked_range<Index>(0, ncells, 8), [&](const tbb::blocked_range<Index>& cells) {
+      std::int32_t current = -1, next = 0;
+      classify(cells, [&](std::int32_t gi, std::uint32_t entry) {
+        if (gi != current) {
+          current = gi;
+          next = group_cells_begin_[gi];
+        }
+        group_cells_[next++] = entry;
+      });
+    });
   }
 
   // --- fine clusters: bisection of each coarse cell's faces -----------------------------------

@@ -68,28 +68,36 @@ RowMatrixX3d face_centroids(const TriMeshView& mesh) {
 }
 
 double mean_edge_length(const TriMeshView& mesh) {
-  // Unique undirected edges as sorted 64-bit keys (low index in the high word).
-  std::vector<std::uint64_t> keys;
-  keys.reserve(static_cast<size_t>(mesh.F.rows()) * 3);
-  for (Index f = 0; f < mesh.F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      std::uint32_t a = static_cast<std::uint32_t>(mesh.F(f, k));
-      std::uint32_t b = static_cast<std::uint32_t>(mesh.F(f, (k + 1) % 3));
-      if (a == b) continue;
-      if (a > b) std::swap(a, b);
-      keys.push_back((static_cast<std::uint64_t>(a) << 32) | b);
+  // Unique undirected edges (a < b), bucketed by a (counting sort), each small bucket sorted: the
+  // same edges in the same order as sorting all (a, b) keys, in linear time.
+  const Index nv = mesh.V.rows();
+  std::vector<std::int32_t> start(static_cast<size_t>(nv) + 1, 0);
+  auto for_each_edge = [&](auto&& fn) {
+    for (Index f = 0; f < mesh.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        std::int32_t a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+        if (a == b || a < 0 || b < 0 || a >= nv || b >= nv) continue;
+        if (a > b) std::swap(a, b);
+        fn(a, b);
+      }
+  };
+  for_each_edge([&](std::int32_t a, std::int32_t) { ++start[static_cast<size_t>(a) + 1]; });
+  for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<std::int32_t> other(static_cast<size_t>(start[nv]));
+  std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+  for_each_edge([&](std::int32_t a, std::int32_t b) { other[fill[a]++] = b; });
+  double sum = 0.0;
+  Index count = 0;
+  for (Index a = 0; a < nv; ++a) {
+    const auto b0 = other.begin() + start[a], b1 = other.begin() + start[a + 1];
+    std::sort(b0, b1);
+    for (auto it = b0; it != b1; ++it) {
+      if (it != b0 && *it == *(it - 1)) continue;
+      sum += (mesh.V.row(a) - mesh.V.row(*it)).norm();
+      ++count;
     }
   }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  if (keys.empty()) return 0.0;
-  double sum = 0.0;
-  for (const std::uint64_t key : keys) {
-    const auto a = static_cast<Index>(key >> 32);
-    const auto b = static_cast<Index>(key & 0xffffffffu);
-    sum += (mesh.V.row(a) - mesh.V.row(b)).norm();
-  }
-  return sum / static_cast<double>(keys.size());
+  return count ? sum / static_cast<double>(count) : 0.0;
 }
 
 double mean_face_area(const TriMeshView& mesh) {
