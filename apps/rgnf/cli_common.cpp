@@ -9,6 +9,7 @@
 
 #include "rgnf/errors.h"
 #include "rgnf/io/atomic_file.h"
+#include "rgnf/io/mesh_io.h"
 
 namespace rgnf::cli {
 
@@ -51,12 +52,26 @@ void Console::info(const std::string& line) {
 
 void ensure_not_an_input(const std::string& output, const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
+  // Checked before any work, so a long run does not end in "cannot create".
+  std::error_code dec;
+  const fs::path folder = fs::path(output).parent_path();
+  if (!folder.empty() && !fs::is_directory(folder, dec)) {
+    throw IoError("cannot create " + output + ": folder " + folder.string() + " does not exist", output);
+  }
+  if (fs::is_directory(output, dec)) throw IoError("cannot create " + output + ": it is a directory", output);
   for (const auto& input : inputs) {
     std::error_code ec;
     const bool same = fs::exists(output, ec) && fs::equivalent(output, input, ec);
     if (same || fs::weakly_canonical(output, ec) == fs::weakly_canonical(input, ec)) {
       throw InvalidInputError(output + ": refusing to overwrite the input file");
     }
+  }
+}
+
+void ensure_mesh_output(const std::string& output) {
+  if (!format_from_extension(output)) {
+    throw InvalidInputError(output + ": unknown mesh format (extension '" +
+                            std::filesystem::path(output).extension().string() + "'; use .obj, .ply, .off or .stl)");
   }
 }
 

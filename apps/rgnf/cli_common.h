@@ -75,8 +75,12 @@ class Console {
   bool tty_;
 };
 
-/// Throws InvalidInputError if `output` names the same file as one of `inputs` (never overwrite an input).
+/// Throws InvalidInputError if `output` names the same file as one of `inputs` (never overwrite an
+/// input), IoError if its folder does not exist or it is a directory. Call it before any work.
 void ensure_not_an_input(const std::string& output, const std::vector<std::string>& inputs);
+
+/// Throws InvalidInputError unless `output`'s extension names a mesh format rgnf writes.
+void ensure_mesh_output(const std::string& output);
 
 /// Writes `report` as one JSON object (pretty, trailing newline) to `path` atomically.
 void write_json_file(const std::string& path, const nlohmann::json& report);

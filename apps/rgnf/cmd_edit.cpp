@@ -93,7 +93,10 @@ int run(const EditOptions& o) {
       outputs.push_back(out);
     }
   }
-  for (const Output& out : outputs) ensure_not_an_input(out.path, inputs);
+  for (const Output& out : outputs) {
+    ensure_not_an_input(out.path, inputs);
+    ensure_mesh_output(out.path);
+  }
   if (!o.report.empty()) ensure_not_an_input(o.report, inputs);
   if (!o.normals_out.empty()) ensure_not_an_input(o.normals_out, inputs);
   const auto thread_limit = limit_threads(o.filter.threads);

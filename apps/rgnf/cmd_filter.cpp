@@ -95,6 +95,7 @@ int run(const FilterOptions& o) {
     }
   }
   if (!o.report.empty()) ensure_not_an_input(o.report, {o.input});
+  if (!o.output.empty()) ensure_mesh_output(o.output);
 
   std::optional<ReconstructParams> rparams;
   if (!o.output.empty()) {

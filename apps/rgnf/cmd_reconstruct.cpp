@@ -31,6 +31,7 @@ int run(const ReconstructOptions& o) {
   Stopwatch total;
   Console console(o.quiet);
   ensure_not_an_input(o.output, {o.input, o.normals});
+  ensure_mesh_output(o.output);
   if (!o.report.empty()) ensure_not_an_input(o.report, {o.input, o.normals});
   ReconstructParams params;
   params.update = parse_update_method(o.update);

@@ -93,6 +93,7 @@ CommandRunner setup_smooth(CLI::App& app) {
     if (!format_from_extension(args->output))
       throw InvalidInputError("smooth: " + args->output + ": unknown output format (use .obj, .ply, .off or .stl)");
     ensure_not_an_input(args->output, {args->input});
+    ensure_mesh_output(args->output);
     const std::filesystem::path folder = std::filesystem::path(args->output).parent_path();
     std::error_code ec;
     if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
