@@ -11,7 +11,6 @@
 #include "rgnf/reconstruct/vertex_update.h"
 
 namespace rgnf::python {
-namespace {
 
 FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, int iterations,
                            const std::string& backend, int threads) {
@@ -25,6 +24,19 @@ FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, i
   p.validate();
   return p;
 }
+
+ReconstructParams reconstruct_params(double lambda, const std::string& target, const std::string& solver,
+                                     const std::string& ordering) {
+  ReconstructParams p;
+  p.lambda = lambda;
+  p.target = parse_target_mode(target);
+  p.solver = parse_spd_backend(solver);
+  p.ordering = parse_spd_ordering(ordering);
+  p.validate();
+  return p;
+}
+
+namespace {
 
 py::object rolling_guidance_filter_py(const py::object& V, const py::object& F, double sigma_s, double sigma_r,
                                       int iterations, const std::string& backend, bool return_all,

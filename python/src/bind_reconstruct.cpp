@@ -79,7 +79,10 @@ py::array view_of(const py::object& owner, const std::int32_t* data, Index rows)
   return a;
 }
 
-py::dict info_dict(const ReconstructInfo& i) {
+
+}  // namespace
+
+py::dict reconstruct_info_dict(const ReconstructInfo& i) {
   py::dict d;
   d["unknowns"] = i.unknowns;
   d["components"] = i.components;
@@ -103,8 +106,6 @@ py::dict info_dict(const ReconstructInfo& i) {
   d["flops"] = i.solver.flops;
   return d;
 }
-
-}  // namespace
 
 void bind_reconstruct(py::module_& m) {
   const ReconstructParams r;
@@ -198,7 +199,7 @@ fixed_positions: (#fixed, 3) positions of fixed_vertices in that order; None = t
                     .cast<std::int64_t>()));
           },
           "The fixed vertex indices, sorted and unique (the order of fixed_positions).")
-      .def_property_readonly("info", [](const Reconstructor& self) { return info_dict(self.impl.info()); },
+      .def_property_readonly("info", [](const Reconstructor& self) { return reconstruct_info_dict(self.impl.info()); },
                              "Statistics of the system: sizes, components, timings (s), the solver that ran.")
       .def_property_readonly(
           "params",

@@ -1,5 +1,6 @@
 #include "common.h"
 
+#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -100,6 +101,36 @@ DoubleArray double_vector(py::handle obj, const char* fn, const char* name, py::
   if (!converted) throw py::error_already_set();
   return converted;
 }
+
+std::vector<Index> index_list(py::handle obj, const char* fn, const char* name) {
+  const py::array a = obj.is_none() ? py::array() : py::array::ensure(obj);
+  if (!a) PyErr_Clear();
+  const bool integral = a && (a.dtype().kind() == 'i' || a.dtype().kind() == 'u');
+  if (!a || a.ndim() != 1 || (!integral && a.size() > 0)) {
+    throw InvalidInputError(std::string(fn) + ": " + name + " must be a 1-D sequence of integer indices" +
+                            (a ? ", got shape " + shape_text(a) + " of dtype " + dtype_text(a) : std::string()));
+  }
+  const auto ids = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!ids) throw py::error_already_set();
+  return std::vector<Index>(ids.data(), ids.data() + ids.size());
+}
+
+std::vector<double> value_list(py::handle obj, const char* fn, const char* name, bool* scalar) {
+  const py::array a = obj.is_none() ? py::array() : py::array::ensure(obj);
+  if (!a) PyErr_Clear();
+  const char kind = a ? a.dtype().kind() : '?';
+  const bool numeric = kind == 'f' || kind == 'i' || kind == 'u';
+  if (!a || a.ndim() > 1 || (!numeric && a.size() > 0)) {
+    throw InvalidInputError(std::string(fn) + ": " + name + " must be a number or a 1-D sequence of numbers" +
+                            (a ? ", got shape " + shape_text(a) + " of dtype " + dtype_text(a) : std::string()));
+  }
+  if (scalar) *scalar = a.ndim() == 0;
+  const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!v) throw py::error_already_set();
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+py::object finite_or_none(double v) { return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none()); }
 
 MeshArrays mesh_arrays(py::handle V, py::handle F, const char* fn) {
   return MeshArrays{double_rows(V, fn, "V"), int_rows(F, fn, "F")};

@@ -24,7 +24,9 @@
 #include <tbb/task_arena.h>
 
 #include "rgnf/errors.h"
+#include "rgnf/filter/rolling_guidance.h"
 #include "rgnf/progress.h"
+#include "rgnf/reconstruct/poisson_reconstructor.h"
 #include "rgnf/types.h"
 
 namespace rgnf::python {
@@ -49,6 +51,14 @@ IntArray int_rows(py::handle obj, const char* fn, const char* name, py::ssize_t 
 
 /// `obj` as a C-contiguous float64 1-D array of `size` entries (size < 0: any).
 DoubleArray double_vector(py::handle obj, const char* fn, const char* name, py::ssize_t size = -1);
+
+/// `obj` as vertex or face indices: a 1-D sequence of integers (any integer dtype; an empty
+/// sequence is allowed). \throw InvalidInputError naming `fn` and `name`.
+std::vector<Index> index_list(py::handle obj, const char* fn, const char* name);
+
+/// `obj` as a list of doubles: one number gives one value (`*scalar` = true), a 1-D sequence its
+/// values. \throw InvalidInputError naming `fn` and `name`.
+std::vector<double> value_list(py::handle obj, const char* fn, const char* name, bool* scalar = nullptr);
 
 /// The V and F arguments of a call, held (and kept alive) for its duration.
 struct MeshArrays {
@@ -152,6 +162,19 @@ decltype(auto) in_arena(int threads, Fn&& fn) {
   return arena.execute(std::forward<Fn>(fn));
 }
 
+// --- Option structs shared by several bindings ------------------------------------------------
+
+/// FilterParams from the keyword arguments every filtering call takes, validated.
+FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, int iterations,
+                           const std::string& backend, int threads);
+/// ReconstructParams (update = poisson) from lambda_, target, solver, ordering, validated.
+ReconstructParams reconstruct_params(double lambda, const std::string& target, const std::string& solver,
+                                     const std::string& ordering);
+/// PoissonReconstructor.info's dict.
+py::dict reconstruct_info_dict(const ReconstructInfo& info);
+/// v, or None when it is NaN or infinite (as the CLI's JSON writes it).
+py::object finite_or_none(double v);
+
 // --- Enums as strings -------------------------------------------------------------------------
 
 /// The library's spelling of an enum value, as a Python str.
@@ -170,6 +193,11 @@ void bind_errors(py::module_& m);
 void bind_mesh(py::module_& m);         // read_mesh, write_mesh, face_normals, ...
 void bind_filter(py::module_& m);       // rolling_guidance_filter, filter_mesh
 void bind_reconstruct(py::module_& m);  // PoissonReconstructor
+void bind_eval(py::module_& m);         // synth, synth_cases, compare, smooth
+void bind_edit(py::module_& m);         // texture_edit, RoiEditor, decompose, recompose, coatings
 void bind_debug(py::module_& m);        // _debug_view_pointers, defaults
+/// The defaults groups of rgnf.defaults() for bind_eval's and bind_edit's functions.
+void eval_defaults(py::dict& d);
+void edit_defaults(py::dict& d);
 
 }  // namespace rgnf::python

@@ -45,10 +45,14 @@ void bind_debug(py::module_& m) {
         d["reconstruct"] = reconstruct;
         d["write"] = write;
         d["read"] = read;
+        eval_defaults(d);
+        edit_defaults(d);
         return d;
       },
       "Defaults of every keyword argument, read from the C++ option structs: "
-      "{'filter': {...}, 'reconstruct': {...}, 'write': {...}, 'read': {...}}.");
+      "{'filter': {...}, 'reconstruct': {...}, 'write': {...}, 'read': {...}, 'synth': {...}, 'compare': {...}, "
+      "'smooth': {method: {...}}, 'texture_edit': {...}, 'roi': {...}, 'decompose': {...}, 'peel': {...}, "
+      "'apply_coating': {...}}.");
 
   m.def("cholmod_available", &SpdSolver::cholmod_available, "True when rgnf was built with CHOLMOD.");
 
@@ -104,5 +108,7 @@ PYBIND11_MODULE(_rgnf, m) {
   rp::bind_mesh(m);
   rp::bind_filter(m);
   rp::bind_reconstruct(m);
+  rp::bind_eval(m);
+  rp::bind_edit(m);
   rp::bind_debug(m);
 }
