@@ -24,6 +24,13 @@ TargetMode = Literal["project", "rotate"]
 SpdBackend = Literal["auto", "cholmod", "eigen"]
 SpdOrdering = Literal["geometric", "auto", "amd", "metis"]
 MeshFormat = Literal["obj", "ply", "off", "stl"]
+SmoothMethod = Literal["laplacian", "taubin", "bilateral", "bilateral-normal", "gaussian-normal", "l0"]
+PeelMethod = Literal["rgn", "laplacian"]
+CoatingCorrespondence = Literal["auto", "vertex", "closest"]
+#: one number or a 1-D sequence of numbers.
+Values = Union[float, Sequence[float]]
+#: int64 (n,) vertex or face indices.
+Indices = npt.NDArray[np.int64]
 
 class Error(Exception):
     """Base of every exception rgnf raises."""
@@ -231,6 +238,264 @@ class PoissonReconstructor:
     def info(self) -> dict[str, Any]: ...
     @property
     def params(self) -> dict[str, Any]: ...
+
+# --- Evaluation (rgnf synth / compare / smooth) ---------------------------------------------------
+
+def synth_cases() -> list[dict[str, Any]]:
+    """The ground-truth cases (`rgnf synth --list --json`): name, description, suggested sigma_s/sigma_r, ..."""
+
+def synth(
+    case: str,
+    *,
+    resolution: int = 0,
+    seed: int = 1,
+    noise: float = 0.0,
+    amplitude: float = 1.0,
+    base: Optional[tuple[ArrayLike, ArrayLike]] = None,
+) -> dict[str, Any]:
+    """A ground-truth case: {"V", "F", "V_gt", and the `rgnf synth --json` fields}."""
+
+def compare(V: ArrayLike, F: ArrayLike, V_gt: ArrayLike, F_gt: ArrayLike, *, sharp_angle: float = 60.0) -> dict[str, Any]:
+    """Error measures against a ground truth: the keys of `rgnf compare --json` ("mesh"/"ground_truth" None)."""
+
+def smooth(
+    V: ArrayLike,
+    F: ArrayLike,
+    method: SmoothMethod,
+    *,
+    lambda_: Optional[float] = None,
+    kpb: Optional[float] = None,
+    iterations: Optional[int] = None,
+    sigma_c: Optional[float] = None,
+    sigma_s: Optional[float] = None,
+    normal_iterations: Optional[int] = None,
+    vertex_iterations: Optional[int] = None,
+    alpha: Optional[float] = None,
+    alpha_decay: Optional[float] = None,
+    beta0: Optional[float] = None,
+    beta_max: Optional[float] = None,
+    kappa: Optional[float] = None,
+    solver: Optional[SpdBackend] = None,
+    progress: Progress = None,
+) -> Float3:
+    """A baseline (`rgnf smooth --method`): new positions (#V, 3). None = the method's default
+    (rgnf.defaults()["smooth"][method]); a keyword the method does not read raises ValueError."""
+
+# --- Applications (rgnf edit / decompose / recompose / coating) ------------------------------------
+
+@overload
+def texture_edit(
+    V: ArrayLike,
+    F: ArrayLike,
+    t: float = 2.0,
+    *,
+    sigma_s: float = 5.0,
+    sigma_s_abs: float = 0.0,
+    sigma_r: float = 0.3,
+    iterations: int = 5,
+    backend: FilterBackend = "auto",
+    threads: int = 0,
+    lambda_: float = 0.5,
+    target: TargetMode = "project",
+    solver: SpdBackend = "auto",
+    ordering: SpdOrdering = "geometric",
+    return_normals: Literal[False] = False,
+    progress: Progress = None,
+) -> Float3: ...
+@overload
+def texture_edit(
+    V: ArrayLike,
+    F: ArrayLike,
+    t: Sequence[float] = ...,
+    *,
+    sigma_s: float = 5.0,
+    sigma_s_abs: float = 0.0,
+    sigma_r: float = 0.3,
+    iterations: int = 5,
+    backend: FilterBackend = "auto",
+    threads: int = 0,
+    lambda_: float = 0.5,
+    target: TargetMode = "project",
+    solver: SpdBackend = "auto",
+    ordering: SpdOrdering = "geometric",
+    return_normals: Literal[False] = False,
+    progress: Progress = None,
+) -> list[Float3]: ...
+def texture_edit(
+    V: ArrayLike,
+    F: ArrayLike,
+    t: Values = 2.0,
+    *,
+    sigma_s: float = 5.0,
+    sigma_s_abs: float = 0.0,
+    sigma_r: float = 0.3,
+    iterations: int = 5,
+    backend: FilterBackend = "auto",
+    threads: int = 0,
+    lambda_: float = 0.5,
+    target: TargetMode = "project",
+    solver: SpdBackend = "auto",
+    ordering: SpdOrdering = "geometric",
+    return_normals: bool = False,
+    progress: Progress = None,
+) -> Any:
+    """E_Edit (Sec. 4.2), as `rgnf edit`: positions (#V, 3) for a number t, a list for a sequence;
+    (positions, N) with return_normals. One filter run and one factorisation for every t."""
+
+def region_from_vertices(V: ArrayLike, F: ArrayLike, vertices: Sequence[int]) -> Indices:
+    """Vertex indices, checked, sorted and unique."""
+
+def region_from_faces(V: ArrayLike, F: ArrayLike, faces: Sequence[int]) -> Indices:
+    """The corners of the faces, sorted and unique."""
+
+def region_from_sphere(V: ArrayLike, F: ArrayLike, center: ArrayLike, radius: float) -> Indices:
+    """The referenced vertices within radius of center (3,)."""
+
+def read_index_file(path: PathLike) -> Indices:
+    """An index file of `rgnf edit --roi-vertices/--roi-faces`."""
+
+class RoiEditor:
+    """ROI texture editing (Sec. 4.2, Fig. 7): E_Edit over the regions only, factorised once."""
+
+    def __init__(
+        self,
+        V: ArrayLike,
+        F: ArrayLike,
+        regions: Sequence[Sequence[int]],
+        *,
+        fixed_rings: int = 2,
+        feather_rings: int = 3,
+        lambda_: float = 0.5,
+        target: TargetMode = "project",
+        solver: SpdBackend = "auto",
+        ordering: SpdOrdering = "geometric",
+        threads: int = 0,
+        progress: Progress = None,
+    ) -> None: ...
+    def edit(self, N: ArrayLike, region_t: Values) -> Float3:
+        """Edited positions (#V, 3) for filtered normals N (#F, 3) and one t per region (or one for all)."""
+    def face_t(self, region_t: Values) -> npt.NDArray[np.float64]:
+        """The per-face t (#F,)."""
+    def seam_report(self, V2: ArrayLike) -> dict[str, Any]:
+        """Dihedral figures (degrees) of V2 over the seam band and inside the regions."""
+    @property
+    def num_regions(self) -> int: ...
+    @property
+    def num_free(self) -> int: ...
+    @property
+    def free_mask(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def vertex_region(self) -> npt.NDArray[np.int32]: ...
+    @property
+    def free_depth(self) -> npt.NDArray[np.int32]: ...
+    @property
+    def ring_sizes(self) -> list[int]: ...
+    @property
+    def info(self) -> dict[str, Any]: ...
+
+def decompose(
+    V: ArrayLike,
+    F: ArrayLike,
+    sigma_s: Sequence[float] = (2.0, 4.0, 8.0, 16.0),
+    *,
+    sigma_s_abs: Sequence[float] = (),
+    sigma_r: float = 0.3,
+    iterations: int = 5,
+    backend: FilterBackend = "auto",
+    threads: int = 0,
+    lambda_: float = 0.5,
+    target: TargetMode = "project",
+    solver: SpdBackend = "auto",
+    ordering: SpdOrdering = "geometric",
+    progress: Progress = None,
+) -> dict[str, Any]:
+    """`rgnf decompose`: {"bases", "details" (lists of (#V, 3), finest first), "F", "sigma_s",
+    "sigma_s_abs", "mean_edge_length"}."""
+
+def recompose(base: ArrayLike, details: Sequence[ArrayLike], gains: Optional[Values] = None) -> Float3:
+    """`rgnf recompose`: base + sum of gains[k] * details[k] (None: all 1, giving the input back)."""
+
+class Coating:
+    """What peeling removed from a source mesh, in its base's local frames (read-only views)."""
+
+    @property
+    def base(self) -> Float3: ...
+    @property
+    def F(self) -> Int3: ...
+    @property
+    def laplacian(self) -> Float3: ...
+    @property
+    def displacement(self) -> Float3: ...
+    @property
+    def peel(self) -> dict[str, Any]:
+        """The keyword arguments of peel() the base was made with."""
+
+def peel(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    peel: PeelMethod = "rgn",
+    sigma_s: float = 5.0,
+    sigma_s_abs: float = 0.0,
+    sigma_r: float = 0.3,
+    iterations: int = 5,
+    backend: FilterBackend = "auto",
+    threads: int = 0,
+    lambda_: float = 0.5,
+    target: TargetMode = "project",
+    solver: SpdBackend = "auto",
+    ordering: SpdOrdering = "geometric",
+    laplacian_iterations: int = 40,
+    laplacian_step: float = 0.5,
+    progress: Progress = None,
+) -> Float3:
+    """The base (#V, 3) of a mesh: RGN filter + Eq. 2, or uniform Laplacian smoothing."""
+
+def extract_coating(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    peel: PeelMethod = "rgn",
+    sigma_s: float = 5.0,
+    sigma_s_abs: float = 0.0,
+    sigma_r: float = 0.3,
+    iterations: int = 5,
+    backend: FilterBackend = "auto",
+    threads: int = 0,
+    lambda_: float = 0.5,
+    target: TargetMode = "project",
+    solver: SpdBackend = "auto",
+    ordering: SpdOrdering = "geometric",
+    laplacian_iterations: int = 40,
+    laplacian_step: float = 0.5,
+    progress: Progress = None,
+) -> Coating:
+    """`rgnf coating extract`: peel, then the coating over that base."""
+
+def coating_from_base(V: ArrayLike, F: ArrayLike, base: ArrayLike) -> Coating:
+    """The coating of a mesh over a given base (#V, 3) with its connectivity."""
+
+def apply_coating(
+    V: ArrayLike,
+    F: ArrayLike,
+    coating: Coating,
+    *,
+    target_is_base: bool = False,
+    anchor_weight: float = 1.0,
+    correspondence: CoatingCorrespondence = "auto",
+    align: bool = True,
+    solver: SpdBackend = "auto",
+    return_info: bool = False,
+    progress: Progress = None,
+) -> Any:
+    """`rgnf coating apply`: the target (peeled as the source was, unless target_is_base) coated:
+    positions (#V', 3), or (positions, info) with return_info."""
+
+def write_coating(path: PathLike, coating: Coating) -> None:
+    """Writes a coating file (exact round trip), atomically."""
+
+def read_coating(path: PathLike) -> Coating:
+    """Reads a coating file."""
 
 # --- Misc ----------------------------------------------------------------------------------------
 

@@ -265,7 +265,7 @@ def runtime_parameters(func):
     line = func.__doc__.splitlines()[0]
     inner = line[line.index("(") + 1:line.rindex(")")]
     params = []
-    for part in re.split(r",\s*(?![^\[]*\])", inner):
+    for part in re.split(r",\s*(?![^\[(]*[\])])", inner):  # not the commas inside [...] or (...)
         part = part.strip()
         if part in ("*", "") or part.startswith("self"):
             continue
@@ -301,9 +301,11 @@ def stub_parameters(node):
 def test_stub_matches_the_module():
     stubs = stub_functions()
     funcs = {name: getattr(rgnf, name) for name in rgnf.__all__ if inspect.isroutine(getattr(rgnf, name))}
-    funcs["PoissonReconstructor.__init__"] = rgnf.PoissonReconstructor.__init__
-    for method in ("solve", "target_gradients", "reference_gradients", "solve_gradients"):
-        funcs[f"PoissonReconstructor.{method}"] = getattr(rgnf.PoissonReconstructor, method)
+    for cls, methods in ((rgnf.PoissonReconstructor, ("__init__", "solve", "target_gradients", "reference_gradients",
+                                                      "solve_gradients")),
+                         (rgnf.RoiEditor, ("__init__", "edit", "face_t", "seam_report"))):
+        for method in methods:
+            funcs[f"{cls.__name__}.{method}"] = getattr(cls, method)
     assert set(name for name in funcs if "." not in name) <= set(stubs), "functions missing from the stub"
     for name, func in funcs.items():
         runtime = runtime_parameters(func)
@@ -318,7 +320,8 @@ def test_stub_matches_the_module():
 
 def test_defaults_come_from_the_option_structs():
     d = rgnf.defaults()
-    assert set(d) == {"filter", "reconstruct", "write", "read"}
+    assert set(d) == {"filter", "reconstruct", "write", "read", "synth", "compare", "smooth", "texture_edit", "roi",
+                      "decompose", "peel", "apply_coating"}
     signature = dict(runtime_parameters(rgnf.filter_mesh))
     for group in ("filter", "reconstruct"):
         for key, value in d[group].items():
