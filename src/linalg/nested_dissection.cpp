@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -11,7 +12,31 @@
 
 namespace rgnf {
 namespace {
-constexpr Index kTryAllAxes = 2048;
+// Parts of at least kSearchSize vertices try kDirections plane normals (the axes and the cube's
+// face diagonals; the four body diagonals as well gained 1% in flops on armadillo x16 for 40% more
+// time, the body diagonals instead of the face diagonals lost 10%) at kThresholds quantiles in [kQuantileLo, kQuantileHi] of a sample of kSample projections;
+// smaller parts try the three axes at the median. Parts of at least kPiecesMin vertices are
+// checked for falling apart into connected pieces.
+constexpr Index kSearchSize = 2048;
+constexpr int kDirections = 9;
+constexpr int kThresholds = 5;
+constexpr double kQuantileLo = 0.38, kQuantileHi = 0.62;
+constexpr Index kSample = 1024;
+constexpr Index kPiecesMin = 1024;
+constexpr int kSmallDirections = 3;
+constexpr float kR2 = 0.70710678f;
+constexpr float kDirection[kDirections][3] = {{1, 0, 0},      {0, 1, 0},     {0, 0, 1},
+                                              {kR2, kR2, 0},  {kR2, -kR2, 0}, {kR2, 0, kR2},
+                                              {kR2, 0, -kR2}, {0, kR2, kR2},  {0, kR2, -kR2}};
+
+inline float dot(const float* c, const float* d) { return c[0] * d[0] + c[1] * d[1] + c[2] * d[2]; }
+
+/// Position along the cut direction with the vertex id as tie-break: a total order.
+struct Key {
+  float p;
+  int id;
+  bool operator<(const Key& o) const { return p != o.p ? p < o.p : id < o.id; }
+};
 }  // namespace
 
 std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMatrixX3d& points, Index leaf_size) {
@@ -45,12 +70,13 @@ std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMa
       }
   }
 
-  // Per vertex: float coordinates and, per axis, the farthest reach of a matrix neighbour. A vertex
-  // can have a neighbour across a plane x_axis = m only if |x_axis - m| <= reach: only that slab is
-  // scanned for separator vertices, so a split costs a selection plus O(separator) neighbour checks.
+  // Per vertex: float coordinates and the farthest reach of a matrix neighbour (slightly enlarged
+  // for rounding). A vertex can have a neighbour across a plane c · d = t only if |c · d - t| <=
+  // reach: only that slab is examined for separator vertices. (A vertex missed by rounding would
+  // only cost fill, never correctness: any order is a valid permutation.)
   struct Node {
     float c[3];
-    float reach[3];
+    float reach;
     int id;
   };
   std::vector<float> coord(static_cast<size_t>(n) * 3);
@@ -60,13 +86,24 @@ std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMa
   for (Index v = 0; v < n; ++v) {
     Node& node = nodes[v];
     node.id = static_cast<int>(v);
-    for (int a = 0; a < 3; ++a) {
-      node.c[a] = coord[3 * v + a];
-      float r = 0.0f;
-      for (int k = deg[v]; k < deg[v + 1]; ++k) r = std::max(r, std::abs(coord[3 * adj[k] + a] - node.c[a]));
-      node.reach[a] = r;
+    for (int a = 0; a < 3; ++a) node.c[a] = coord[3 * v + a];
+    double r2 = 0.0;
+    for (int k = deg[v]; k < deg[v + 1]; ++k) {
+      double d2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double x = static_cast<double>(coord[3 * adj[k] + a]) - node.c[a];
+        d2 += x * x;
+      }
+      r2 = std::max(r2, d2);
     }
+    const double scale = std::abs(node.c[0]) + std::abs(node.c[1]) + std::abs(node.c[2]);
+    node.reach = static_cast<float>(std::sqrt(r2) * (1.0 + 1e-5) + 1e-6 * scale);
   }
+  // c · d of the current part's vertices by vertex id, NaN elsewhere: "w is in the part" is then
+  // read from the same cache line as its position (vertices leave the part once it is split).
+  constexpr float kNotInPart = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> proj(static_cast<size_t>(n), kNotInPart);
+  std::vector<Key> sample;
 
   // Work list of parts: nodes[begin, end) are to be written to perm[out, out + size).
   std::vector<int> perm(static_cast<size_t>(n));
@@ -92,7 +129,7 @@ std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMa
     // A part that falls apart needs no separator: its connected pieces are ordered one after the
     // other (after a few cuts a real shape's halves are unions of limbs; a plane through all of
     // them would cost the sum of their cross-sections).
-    {
+    if (size >= kPiecesMin) {
       const int label_base = ++stamp;  // nodes of the part get labels label_base + piece
       int pieces = 0;
       queue.clear();
@@ -130,75 +167,99 @@ std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMa
       ++stamp;
       for (Index k = p.begin; k < p.end; ++k) part[nodes[k].id] = stamp;
     }
-    // Sides by the key (coordinate, id), a total order: the median node splits without ties.
-    const Index mid = p.begin + size / 2;
-    int axis = 0;
-    float median = 0.0f;
-    int median_id = 0;
-    auto split_at = [&](int a) {
-      std::nth_element(first, nodes.begin() + mid, last, [a](const Node& x, const Node& y) {
-        return x.c[a] != y.c[a] ? x.c[a] < y.c[a] : x.id < y.id;
-      });
-      axis = a;
-      median = nodes[mid].c[a];
-      median_id = nodes[mid].id;
-    };
-    auto side_of = [&](int v, float c) { return (c != median ? c < median : v < median_id) ? 0 : 1; };
-    auto on_boundary = [&](const Node& node, int side) {
-      if (std::abs(node.c[axis] - median) > node.reach[axis]) return false;
-      for (int k = deg[node.id]; k < deg[node.id + 1]; ++k) {
-        const int w = adj[k];
-        if (part[w] == stamp && side_of(w, coord[3 * w + axis]) != side) return true;
+    // The cut: a plane p(v) = c_v · d = t for one of kDirections directions and a threshold t at
+    // one of the sampled quantiles; sides by the key (p, id), a total order, so both are non-empty.
+    // Each candidate is scored by its exact separator size (one pass over the part; only vertices
+    // within their neighbour reach of the plane are examined) and balance: for surfaces the
+    // coordinate axes are often far from the thinnest cut, and the top separators dominate the
+    // factorisation's flops (their dense blocks are cubic in the separator size).
+    const int ndirs = size >= kSearchSize ? kDirections : kSmallDirections;
+    const int nthr = size >= kSearchSize ? kThresholds : 1;
+    float best_d[3] = {1.0f, 0.0f, 0.0f};
+    Key best_t{0.0f, 0};
+    double best_score = -1.0;
+    int best_cut = 0;
+    for (int di = 0; di < ndirs; ++di) {
+      const float* d = kDirection[di];
+      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = dot(nodes[k].c, d);
+      // Thresholds from a sample's quantiles (exact balance is counted below).
+      sample.clear();
+      const Index stride = std::max<Index>(1, size / kSample);
+      for (Index k = p.begin; k < p.end; k += stride) sample.push_back({proj[nodes[k].id], nodes[k].id});
+      std::sort(sample.begin(), sample.end());
+      Key t[kThresholds];
+      for (int j = 0; j < nthr; ++j) {
+        const double q = nthr == 1 ? 0.5 : kQuantileLo + (kQuantileHi - kQuantileLo) * j / (nthr - 1);
+        t[j] = sample[std::min(sample.size() - 1, static_cast<size_t>(q * static_cast<double>(sample.size())))];
       }
-      return false;
-    };
-    auto boundary_counts = [&](Index counts[2]) {
-      counts[0] = counts[1] = 0;
+      Index sizes[kThresholds] = {}, counts[kThresholds][2] = {};
       for (Index k = p.begin; k < p.end; ++k) {
-        const int side = k < mid ? 0 : 1;
-        counts[side] += on_boundary(nodes[k], side);
-      }
-    };
-    // Every axis for big parts (their separators cost the most), the longest side for small ones.
-    int best_axis = 0, cut = 0;
-    if (size >= kTryAllAxes) {
-      Index best = -1;
-      for (int a = 0; a < 3; ++a) {
-        split_at(a);
-        Index counts[2];
-        boundary_counts(counts);
-        const Index s = std::min(counts[0], counts[1]);
-        if (best < 0 || s < best) {
-          best = s;
-          best_axis = a;
+        const Node& node = nodes[k];
+        const Key key{proj[node.id], node.id};
+        unsigned open = 0, side_bits = 0;  // thresholds whose slab holds the node; its sides
+        for (int j = 0; j < nthr; ++j) {
+          const bool right_side = !(key < t[j]);
+          sizes[j] += !right_side;
+          side_bits |= static_cast<unsigned>(right_side) << j;
+          if (std::abs(key.p - t[j].p) <= node.reach) open |= 1u << j;
+        }
+        for (int e = deg[node.id]; e < deg[node.id + 1] && open != 0; ++e) {
+          const int w = adj[e];
+          const float pw = proj[w];
+          if (pw != pw) continue;  // not in this part
+          const Key kw{pw, w};
+          for (unsigned m = open; m != 0; m &= m - 1) {
+            const int j = __builtin_ctz(m);
+            const unsigned wside = kw < t[j] ? 0u : 1u;
+            if (wside != ((side_bits >> j) & 1u)) {
+              ++counts[j][(side_bits >> j) & 1u];
+              open &= ~(1u << j);
+            }
+          }
         }
       }
+      for (int j = 0; j < nthr; ++j) {
+        if (sizes[j] == 0 || sizes[j] == size) continue;
+        const double a = static_cast<double>(sizes[j]) / static_cast<double>(size);
+        const Index sep_size = std::min(counts[j][0], counts[j][1]);
+        const double score = static_cast<double>(sep_size + 1) / (4.0 * a * (1.0 - a));
+        if (best_score < 0.0 || score < best_score) {
+          best_score = score;
+          std::copy(d, d + 3, best_d);
+          best_t = t[j];
+          best_cut = counts[j][0] <= counts[j][1] ? 0 : 1;  // the separator is the smaller boundary
+        }
+      }
+    }
+    if (best_score < 0.0) {  // every sampled threshold left a side empty: split at the median key
+      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = dot(nodes[k].c, best_d);
+      sample.clear();
+      for (Index k = p.begin; k < p.end; ++k) sample.push_back({proj[nodes[k].id], nodes[k].id});
+      std::nth_element(sample.begin(), sample.begin() + size / 2, sample.end());
+      best_t = sample[size / 2];
+      best_cut = 0;
     } else {
-      float lo[3] = {first->c[0], first->c[1], first->c[2]}, hi[3] = {lo[0], lo[1], lo[2]};
-      for (auto it = first; it != last; ++it)
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = std::min(lo[a], it->c[a]);
-          hi[a] = std::max(hi[a], it->c[a]);
-        }
-      for (int a = 1; a < 3; ++a)
-        if (hi[a] - lo[a] > hi[best_axis] - lo[best_axis]) best_axis = a;
+      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = dot(nodes[k].c, best_d);
     }
-    if (axis != best_axis || size < kTryAllAxes) split_at(best_axis);
-    {
-      Index counts[2];
-      boundary_counts(counts);
-      cut = counts[0] <= counts[1] ? 0 : 1;  // the separator is the smaller boundary
-    }
+    auto side_of = [&](int v) { return Key{proj[v], v} < best_t ? 0 : 1; };
     left.clear();
     right.clear();
     sep.clear();
     for (Index k = p.begin; k < p.end; ++k) {
-      const int side = k < mid ? 0 : 1;
       const Node& node = nodes[k];
-      if (side == cut && on_boundary(node, side)) sep.push_back(node);
+      const int side = side_of(node.id);
+      bool boundary = false;
+      if (side == best_cut && std::abs(proj[node.id] - best_t.p) <= node.reach) {
+        for (int e = deg[node.id]; e < deg[node.id + 1] && !boundary; ++e) {
+          const int w = adj[e];
+          boundary = proj[w] == proj[w] && side_of(w) != side;
+        }
+      }
+      if (boundary) sep.push_back(node);
       else if (side == 0) left.push_back(node);
       else right.push_back(node);
     }
+    for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = kNotInPart;
     // Layout: [left][right][separator], the separator eliminated last.
     Index k = p.begin;
     for (const Node& node : left) nodes[k++] = node;
