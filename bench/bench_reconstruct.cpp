@@ -9,6 +9,8 @@
 
 #include <time.h>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +31,34 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// As the rgnf CLI does (apps/rgnf/main.cpp): re-execute once with glibc's malloc on transparent
+/// huge pages and without an OPENBLAS_CORETYPE older than the CPU, so the timings are the CLI's.
+/// RGNF_NO_HUGEPAGES=1 / RGNF_KEEP_OPENBLAS_CORETYPE=1 opt out.
+void reexec_like_the_cli(char** argv) {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string current = tunables ? tunables : "";
+  bool again = false;
+  if (std::getenv("RGNF_NO_HUGEPAGES") == nullptr && current.find("glibc.malloc.hugetlb") == std::string::npos) {
+    again = ::setenv("GLIBC_TUNABLES", (current.empty() ? "" : current + ":").append("glibc.malloc.hugetlb=1").c_str(), 1) == 0;
+  }
+  if (std::getenv("RGNF_KEEP_OPENBLAS_CORETYPE") == nullptr) {
+    const std::string dropped = rgnf::outdated_openblas_coretype();
+    if (!dropped.empty() && ::setenv("RGNF_DROPPED_OPENBLAS_CORETYPE", dropped.c_str(), 1) == 0) {
+      ::unsetenv("OPENBLAS_CORETYPE");
+      again = true;
+    }
+  }
+  if (again) ::execv("/proc/self/exe", argv);  // on failure: measure as we are
+}
+
+void print_environment_note() {
+  const char* dropped = std::getenv("RGNF_DROPPED_OPENBLAS_CORETYPE");
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  std::printf("Environment (as the rgnf CLI sets it): GLIBC_TUNABLES=%s; OPENBLAS_CORETYPE=%s%s%s\n", tunables ? tunables : "",
+              std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "(unset)",
+              dropped ? ", dropped " : "", dropped ? dropped : "");
+}
 
 /// CPU seconds of the whole process (all threads): on a machine shared with other jobs this is
 /// what the work costs, wall time is what it took.
@@ -58,6 +88,7 @@ rgnf::TriMesh load(const std::string& spec) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  reexec_like_the_cli(argv);
   std::string spec = "icosphere:7";
   int subdivide = 0, solves = 3;
   double lambda = 0.5;
@@ -77,7 +108,9 @@ int main(int argc, char** argv) {
   const rgnf::BlasInfo blas = rgnf::blas_info();
   std::printf("mesh %s, subdivided %d times: %ld vertices, %ld faces\n", spec.c_str(), subdivide,
               static_cast<long>(mesh.num_vertices()), static_cast<long>(mesh.num_faces()));
-  std::printf("BLAS: %s (%s), %d threads\n\n", blas.library.c_str(), blas.config.c_str(), blas.threads);
+  std::printf("BLAS: %s (%s), %d threads\n", blas.library.c_str(), blas.config.c_str(), blas.threads);
+  print_environment_note();
+  std::printf("\n");
   std::printf("| λ | backend | ordering | nnz(A) | nnz(L) | GFlop | assemble s | ordering s | analyse s | factorise s | factorize_s total | (CPU s) | solve s | (CPU s) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   rgnf::ReconstructParams params;

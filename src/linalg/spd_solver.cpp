@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <chrono>
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
@@ -89,6 +90,38 @@ BlasInfo blas_info() {
     info.threads = threads();
   }
   return info;
+}
+
+std::string outdated_openblas_coretype() {
+#if defined(__x86_64__) || defined(__i386__)
+  const char* value = std::getenv("OPENBLAS_CORETYPE");
+  if (value == nullptr || *value == '\0') return {};
+  std::string name(value);
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  // Instruction set level of OpenBLAS's x86 core types: 1 SSE-era, 2 AVX, 3 AVX2/FMA, 4 AVX-512.
+  static const std::pair<const char*, int> kLevels[] = {
+      {"katmai", 1},      {"coppermine", 1}, {"northwood", 1},   {"prescott", 1},  {"banias", 1},
+      {"atom", 1},        {"core2", 1},      {"penryn", 1},      {"dunnington", 1}, {"nehalem", 1},
+      {"athlon", 1},      {"opteron", 1},    {"opteron_sse3", 1}, {"barcelona", 1}, {"nano", 1},
+      {"bobcat", 1},      {"sandybridge", 2}, {"bulldozer", 2},  {"piledriver", 2}, {"steamroller", 2},
+      {"excavator", 2},   {"haswell", 3},    {"zen", 3},         {"skylakex", 4},  {"cooperlake", 4},
+      {"sapphirerapids", 4}};
+  int level = 0;
+  for (const auto& [core, l] : kLevels)
+    if (name == core) level = l;
+  if (level == 0) return {};
+  __builtin_cpu_init();
+  int cpu = 1;
+  if (__builtin_cpu_supports("avx")) cpu = 2;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) cpu = 3;
+  if (cpu == 3 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq")) {
+    cpu = 4;
+  }
+  return level < cpu ? std::string(value) : std::string();
+#else
+  return {};
+#endif
 }
 
 namespace {

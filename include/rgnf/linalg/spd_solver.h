@@ -66,11 +66,19 @@ struct BlasInfo {
 /// Looks up dgemm_ in the running process. O(1); never throws.
 BlasInfo blas_info();
 
+/// The value of the environment's OPENBLAS_CORETYPE when it names an x86 core type whose kernels
+/// use an older instruction set than this CPU supports (e.g. "Haswell", AVX2, on an AVX-512 CPU,
+/// where OpenBLAS's own choice runs dgemm about twice as fast), else "". Unknown names are kept
+/// (""). OpenBLAS reads the variable when it is loaded, so dropping it takes a re-exec: that is the
+/// caller's business (the CLI and the benchmarks do it). Never throws.
+std::string outdated_openblas_coretype();
+
 /// Nested dissection ordering from coordinates, for matrices whose unknowns are points of a surface
-/// or volume mesh (row i of `points` is unknown i's position): recursive median splits across the
-/// longest bounding-box side, the separator being the smaller side's vertices that have a matrix
-/// neighbour on the other side; parts below `leaf_size` keep their order. Far cheaper than METIS
-/// (O(nnz log n), no graph coarsening) with comparable fill on meshes. Reads the pattern of A's
+/// or volume mesh (row i of `points` is unknown i's position): recursive plane cuts, the separator
+/// being the smaller side's vertices that have a matrix neighbour on the other side; big parts try
+/// nine plane directions at five quantiles and keep the smallest separator (balance-weighted),
+/// small ones the three axes at the median; parts below `leaf_size` keep their order. Far cheaper
+/// than METIS (no graph coarsening); on the shared meshes 1.5-2.5 times METIS's flops. Reads the pattern of A's
 /// lower triangle. \return perm with perm[k] = the unknown eliminated k-th.
 /// \throw InvalidInputError when points has not A.rows() rows.
 std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMatrixX3d& points, Index leaf_size = 32);
