@@ -87,8 +87,7 @@ rgnf::TriMesh load(const std::string& spec) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  reexec_like_the_cli(argv);
+int run(int argc, char** argv) {
   std::string spec = "icosphere:7";
   int subdivide = 0, solves = 3;
   double lambda = 0.5;
@@ -101,7 +100,12 @@ int main(int argc, char** argv) {
     else if (a == "--backend") backend = next();
     else if (a == "--solves") solves = std::atoi(next().c_str());
     else if (a == "--ordering") ordering = next();
-    else spec = a;
+    else if (a == "-h" || a == "--help" || a.rfind("--", 0) == 0) {
+      std::fprintf(a.rfind("--", 0) == 0 && a != "--help" ? stderr : stdout,
+                   "usage: bench_reconstruct [MESH|icosphere:S|cube:N|torus:N] [--subdivide K] [--lambda L]\n"
+                   "                         [--backend auto|cholmod|eigen] [--ordering geometric|auto|amd|metis] [--solves N]\n");
+      return a == "-h" || a == "--help" ? 0 : 2;
+    } else spec = a;
   }
   rgnf::TriMesh mesh = load(spec);
   for (int k = 0; k < subdivide; ++k) mesh = rgnf::subdivide_midpoint(mesh);
@@ -139,4 +143,14 @@ int main(int argc, char** argv) {
   const double diag = rgnf::bounding_box(mesh.V).diagonal();
   std::printf("\nmax |X - V| / bbox diagonal with the input's own normals: %.3g\n", (X - mesh.V).cwiseAbs().maxCoeff() / diag);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  reexec_like_the_cli(argv);
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_reconstruct: %s\n", e.what());
+    return 2;
+  }
 }
