@@ -10,7 +10,9 @@
 
 #include <sys/resource.h>
 
+#include <chrono>
 #include <cmath>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -125,14 +127,25 @@ int run(const FilterOptions& o) {
   const double le = mean_edge_length(mesh);
   if (!(le > 0.0)) throw InvalidInputError(o.input + ": all edges have zero length");
 
+  // The factorisation does not depend on the filtered normals, so it runs alongside the first
+  // filter run (it is bound by first-touch page faults and the ordering, the filter by arithmetic)
+  // and is waited for before the first solve. It draws no progress bar (the filter's is shown).
   std::unique_ptr<VertexUpdater> updater;
   double factorize_s = 0.0;
+  std::future<std::unique_ptr<VertexUpdater>> pending;
   if (rparams) {
-    stage.restart();
-    updater = std::make_unique<VertexUpdater>(mesh, *rparams, console.progress("factorise"));
-    factorize_s = stage.seconds();
-    if (rparams->update == UpdateMethod::kPoisson) console.stage_done("factorise", factorize_s);
+    pending = std::async(std::launch::async, [&mesh, &factorize_s, p = *rparams] {
+      const auto start = std::chrono::steady_clock::now();
+      auto u = std::make_unique<VertexUpdater>(mesh, p);
+      factorize_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return u;
+    });
   }
+  auto wait_for_updater = [&] {
+    if (!pending.valid()) return;
+    updater = pending.get();  // rethrows the factorisation's error, if any
+    if (rparams->update == UpdateMethod::kPoisson) console.stage_done("factorise", factorize_s);
+  };
 
   nlohmann::json run_reports = nlohmann::json::array();
   double filter_total = 0.0, solve_total = 0.0, write_total = 0.0;
@@ -157,6 +170,7 @@ int run(const FilterOptions& o) {
       write_s += stage.seconds();
       rep["normals_out"] = path;
     }
+    wait_for_updater();
     if (updater) {
       stage.restart();
       const TriMesh result{updater->solve(filtered.normals, console.progress("solve")), mesh.F};

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <utility>
 
 #include <Eigen/SparseCholesky>
@@ -18,8 +19,6 @@
 #include <sys/mman.h>
 
 #include <cholmod.h>
-
-#include <mutex>
 #endif
 
 namespace rgnf {
@@ -91,6 +90,50 @@ BlasInfo blas_info() {
   }
   return info;
 }
+
+namespace {
+
+// CHOLMOD's supernodal kernels spend little time in BLAS on these matrices (dgemm was 5% of a
+// 700k-vertex factorisation), and OpenBLAS's threads busy-wait for each other: on this 2-vCPU VM
+// a factorisation took 13 s with 2 BLAS threads under load and 1.8 s with one. So BLAS runs on one
+// thread inside factorise/solve, unless the user chose OPENBLAS_NUM_THREADS; the previous count is
+// restored afterwards (numpy in the same process shares the library).
+class OneBlasThread {
+ public:
+  OneBlasThread() {
+    std::lock_guard<std::mutex> lock(mutex());
+    if (depth()++ > 0 || std::getenv("OPENBLAS_NUM_THREADS") != nullptr) return;
+    using GetFn = int (*)();
+    auto get = reinterpret_cast<GetFn>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+    set_ = reinterpret_cast<SetFn>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    if (get == nullptr || set_ == nullptr) return;
+    saved_ = get();
+    if (saved_ > 1) set_(1);
+    else set_ = nullptr;
+  }
+  ~OneBlasThread() {
+    std::lock_guard<std::mutex> lock(mutex());
+    --depth();
+    if (set_ != nullptr) set_(saved_);
+  }
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+
+ private:
+  using SetFn = void (*)(int);
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& depth() {
+    static int d = 0;
+    return d;
+  }
+  SetFn set_ = nullptr;
+  int saved_ = 0;
+};
+
+}  // namespace
 
 std::string outdated_openblas_coretype() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -390,6 +433,7 @@ SolverStatus SpdSolver::factorise(const SparseMatrixd& A) {
   } else {
 #ifdef RGNF_WITH_CHOLMOD
     cholmod_sparse view = Impl::view(A);
+    const OneBlasThread one_blas_thread;
     const int ok = cholmod_factorize(&view, s.factor, &s.common);
     if (!ok || s.common.status < CHOLMOD_OK) {
       s.fail(s.common.status == CHOLMOD_OUT_OF_MEMORY ? SolverStatus::kOutOfMemory : SolverStatus::kNumericalIssue,
@@ -440,6 +484,7 @@ Eigen::MatrixXd SpdSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& B) con
   b.z = nullptr;
   b.xtype = CHOLMOD_REAL;
   b.dtype = CHOLMOD_DOUBLE;
+  const OneBlasThread one_blas_thread;
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, s.factor, &b, &s.common);
   if (x == nullptr) {
     throw SolverError("SpdSolver::solve: cholmod_solve failed (CHOLMOD status " + std::to_string(s.common.status) + ")");
