@@ -41,6 +41,7 @@ struct FilterOptions {
   double lambda = ReconstructParams{}.lambda;
   std::string update = std::string(to_string(ReconstructParams{}.update));
   std::string target = std::string(to_string(ReconstructParams{}.target));
+  std::string smooth_term = std::string(to_string(ReconstructParams{}.smooth_term));
   int sun_iterations = ReconstructParams{}.sun_iterations;
   std::string solver = "auto", ordering = std::string(to_string(ReconstructParams{}.ordering));
   bool quiet = false;
@@ -104,6 +105,7 @@ int run(const FilterOptions& o) {
     rparams.emplace();
     rparams->update = parse_update_method(o.update);
     rparams->target = parse_target_mode(o.target);
+    rparams->smooth_term = parse_smooth_term(o.smooth_term);
     rparams->solver = parse_spd_backend(o.solver);
     rparams->ordering = parse_spd_ordering(o.ordering);
     rparams->lambda = o.lambda;
@@ -217,6 +219,7 @@ int run(const FilterOptions& o) {
       report["lambda"] = rparams->lambda;
       report["update"] = std::string(to_string(rparams->update));
       report["target"] = std::string(to_string(rparams->target));
+      report["smooth_term"] = std::string(to_string(rparams->smooth_term));
       report["flipped_faces"] = first["flipped_faces"];
       report["solver"] = solver_json(*updater);
     }
@@ -257,6 +260,9 @@ CommandRunner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--update", o->update, "vertex update: poisson (Eq. 2) or sun (Sun et al. 2007)")
       ->check(CLI::IsMember({"poisson", "sun"}))
+      ->capture_default_str();
+  app.add_option("--smooth-term", o->smooth_term, "E_smooth compares: paper (the gradients, Eq. 2 as printed) or residual (their misfit to the targets: keeps sharp edges and texture the targets keep)")
+      ->check(CLI::IsMember({"paper", "residual"}))
       ->capture_default_str();
   app.add_option("--target", o->target,
                  "triangle targets: project (onto the target plane: lands on the base) or rotate (the paper)")

@@ -20,6 +20,7 @@ namespace {
 
 struct ReconstructOptions {
   std::string input, normals, output, report;
+  std::string smooth_term = std::string(to_string(ReconstructParams{}.smooth_term));
   std::string update = "poisson", target = std::string(to_string(ReconstructParams{}.target)), solver = "auto",
               ordering = std::string(to_string(ReconstructParams{}.ordering));
   double lambda = ReconstructParams{}.lambda;
@@ -36,6 +37,7 @@ int run(const ReconstructOptions& o) {
   ReconstructParams params;
   params.update = parse_update_method(o.update);
   params.target = parse_target_mode(o.target);
+  params.smooth_term = parse_smooth_term(o.smooth_term);
   params.solver = parse_spd_backend(o.solver);
   params.ordering = parse_spd_ordering(o.ordering);
   params.lambda = o.lambda;
@@ -76,6 +78,7 @@ int run(const ReconstructOptions& o) {
         {"update", std::string(to_string(params.update))},
         {"lambda", params.lambda},
         {"target", std::string(to_string(params.target))},
+        {"smooth_term", std::string(to_string(params.smooth_term))},
         {"flipped_faces", flipped},
         {"solver", solver_json(updater)},
         {"timings",
@@ -98,6 +101,9 @@ CommandRunner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--update", o->update, "vertex update: poisson (Eq. 2) or sun (Sun et al. 2007)")
       ->check(CLI::IsMember({"poisson", "sun"}))
+      ->capture_default_str();
+  app.add_option("--smooth-term", o->smooth_term, "E_smooth compares: paper (the gradients, Eq. 2 as printed) or residual (their misfit to the targets: keeps sharp edges and texture the targets keep)")
+      ->check(CLI::IsMember({"paper", "residual"}))
       ->capture_default_str();
   app.add_option("--target", o->target,
                  "triangle targets: rotate (the paper: area kept) or project (onto the target plane: lands on the base)")

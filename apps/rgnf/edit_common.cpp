@@ -22,6 +22,7 @@ ReconstructParams ReconstructFlags::params() const {
   ReconstructParams p;
   p.lambda = lambda;
   p.target = parse_target_mode(target);
+  p.smooth_term = parse_smooth_term(smooth_term);
   p.solver = parse_spd_backend(solver);
   p.ordering = parse_spd_ordering(ordering);
   p.validate();
@@ -46,6 +47,9 @@ void add_filter_flags(CLI::App& app, FilterFlags& f, bool with_sigma) {
 
 void add_reconstruct_flags(CLI::App& app, ReconstructFlags& r) {
   app.add_option("--lambda", r.lambda, "weight of the smoothness term of Eq. 2 (0 = plain Poisson)")
+      ->capture_default_str();
+  app.add_option("--smooth-term", r.smooth_term, "E_smooth compares: paper (the gradients, Eq. 2 as printed) or residual (their misfit to the targets: keeps sharp edges and texture the targets keep)")
+      ->check(CLI::IsMember({"paper", "residual"}))
       ->capture_default_str();
   app.add_option("--target", r.target,
                  "triangle targets: project (onto the target plane: lands on the base) or rotate (the paper)")
@@ -74,6 +78,7 @@ nlohmann::json reconstructor_json(const PoissonReconstructor& rec) {
   const ReconstructInfo& info = rec.info();
   return {{"lambda", rec.params().lambda},
           {"target", std::string(to_string(rec.params().target))},
+          {"smooth_term", std::string(to_string(rec.params().smooth_term))},
           {"backend", std::string(to_string(info.solver.backend))},
           {"ordering", info.solver.ordering},
           {"unknowns", info.unknowns},

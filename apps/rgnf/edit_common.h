@@ -28,6 +28,7 @@ struct FilterFlags {
 struct ReconstructFlags {
   double lambda = ReconstructParams{}.lambda;
   std::string target = std::string(to_string(ReconstructParams{}.target));
+  std::string smooth_term = std::string(to_string(ReconstructParams{}.smooth_term));
   std::string solver = std::string(to_string(ReconstructParams{}.solver));
   std::string ordering = std::string(to_string(ReconstructParams{}.ordering));
   ReconstructParams params() const;

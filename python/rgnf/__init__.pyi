@@ -23,6 +23,7 @@ UpdateMethod = Literal["poisson", "sun"]
 TargetMode = Literal["project", "rotate"]
 SpdBackend = Literal["auto", "cholmod", "eigen"]
 SpdOrdering = Literal["geometric", "auto", "amd", "metis"]
+SmoothTerm = Literal["residual", "paper"]
 MeshFormat = Literal["obj", "ply", "off", "stl"]
 SmoothMethod = Literal["laplacian", "taubin", "bilateral", "bilateral-normal", "gaussian-normal", "l0"]
 PeelMethod = Literal["rgn", "laplacian"]
@@ -156,6 +157,7 @@ def filter_mesh(
     sun_iterations: int = 20,
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     return_normals: Literal[False] = False,
     progress: Progress = None,
 ) -> Float3: ...
@@ -176,6 +178,7 @@ def filter_mesh(
     sun_iterations: int = 20,
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     return_normals: Literal[True] = ...,
     progress: Progress = None,
 ) -> tuple[Float3, Float3]: ...
@@ -195,6 +198,7 @@ def filter_mesh(
     sun_iterations: int = 20,
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     return_normals: bool = False,
     progress: Progress = None,
 ) -> Union[Float3, tuple[Float3, Float3]]:
@@ -214,6 +218,7 @@ class PoissonReconstructor:
         target: TargetMode = "project",
         solver: SpdBackend = "auto",
         ordering: SpdOrdering = "geometric",
+        smooth_term: SmoothTerm = "residual",
         fixed_vertices: Optional[Sequence[int]] = None,
         threads: int = 0,
         progress: Progress = None,

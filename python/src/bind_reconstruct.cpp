@@ -33,13 +33,14 @@ struct Reconstructor {
 
 std::unique_ptr<Reconstructor> make(const py::object& V, const py::object& F, double lambda,
                                     const std::string& target, const std::string& solver,
-                                    const std::string& ordering, const py::object& fixed_vertices, int threads,
-                                    py::object progress) {
+                                    const std::string& ordering, const std::string& smooth_term,
+                                    const py::object& fixed_vertices, int threads, py::object progress) {
   const MeshArrays mesh = mesh_arrays(V, F, "PoissonReconstructor");
   ReconstructParams params;
   params.update = UpdateMethod::kPoisson;
   params.lambda = lambda;
   params.target = parse_target_mode(target);
+  params.smooth_term = parse_smooth_term(smooth_term);
   params.solver = parse_spd_backend(solver);
   params.ordering = parse_spd_ordering(ordering);
   params.validate();
@@ -123,12 +124,14 @@ The reconstructor keeps its own copy of the reference mesh. Calls on one object 
 threads are serialised; the GIL is released during the factorisation and the solves.)doc")
       .def(py::init(&make), py::arg("V"), py::arg("F"), py::arg("lambda_") = r.lambda, py::kw_only(),
            py::arg("target") = spelling(r.target), py::arg("solver") = spelling(r.solver),
-           py::arg("ordering") = spelling(r.ordering), py::arg("fixed_vertices") = py::none(),
+           py::arg("ordering") = spelling(r.ordering), py::arg("smooth_term") = spelling(r.smooth_term),
+           py::arg("fixed_vertices") = py::none(),
            py::arg("threads") = 0, py::arg("progress") = py::none(),
            R"doc(Builds and factorises the system for the reference mesh V (#V, 3), F (#F, 3).
 
 lambda_: weight of the smoothness term (0 = plain Poisson). target: "project" or "rotate".
 solver: "auto", "cholmod" or "eigen". ordering: "geometric", "auto", "amd" or "metis".
+smooth_term: "residual" (E_smooth on the misfit to the targets) or "paper" (on the gradients).
 fixed_vertices: vertex indices held in place by every solve (ROI editing), or None.
 threads: worker threads for assembly and solves, 0 = all cores.
 progress: progress(fraction, stage) -> bool with the stages "assemble", "analyse", "factorise".
@@ -210,6 +213,7 @@ fixed_positions: (#fixed, 3) positions of fixed_vertices in that order; None = t
             d["target"] = spelling(p.target);
             d["solver"] = spelling(p.solver);
             d["ordering"] = spelling(p.ordering);
+            d["smooth_term"] = spelling(p.smooth_term);
             return d;
           },
           "The keyword arguments it was built with.")

@@ -36,6 +36,7 @@ void bind_debug(py::module_& m) {
         reconstruct["sun_iterations"] = r.sun_iterations;
         reconstruct["solver"] = spelling(r.solver);
         reconstruct["ordering"] = spelling(r.ordering);
+        reconstruct["smooth_term"] = spelling(r.smooth_term);
         write["ply_encoding"] = spelling(w.ply_encoding);
         write["stl_encoding"] = spelling(w.stl_encoding);
         read["allow_empty"] = rd.allow_empty;

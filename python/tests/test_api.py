@@ -80,10 +80,14 @@ def test_reconstructor_with_unfiltered_normals_returns_the_input(bunny):
     # λ = 0 and targets equal to the current normals: the reference minimises E_Poisson (it is 0 there).
     assert np.abs(V2 - V).max() < 1e-9 * scale
     assert recon.info["unknowns"] == len(V) - 1 and recon.info["components"] == 1
-    assert recon.params == {"lambda_": 0.0, "target": "project", "solver": "auto", "ordering": "geometric"}
-    # λ > 0 smooths even then (E_smooth is not zero on a curved reference), but only a little.
+    assert recon.params == {"lambda_": 0.0, "target": "project", "solver": "auto", "ordering": "geometric",
+                            "smooth_term": "residual"}
+    # λ > 0 with the default residual E_smooth: own normals fit together, so the input comes back.
     V3 = rgnf.PoissonReconstructor(V, F).solve(rgnf.face_normals(V, F))
-    assert 1e-6 * scale < np.abs(V3 - V).max() < 0.05 * scale
+    assert np.abs(V3 - V).max() < 1e-6 * scale
+    # The paper's E_smooth smooths even then (it is not zero on a curved reference), but only a little.
+    V4 = rgnf.PoissonReconstructor(V, F, smooth_term="paper").solve(rgnf.face_normals(V, F))
+    assert 1e-6 * scale < np.abs(V4 - V).max() < 0.05 * scale
     np.testing.assert_array_equal(recon.V, V)
     np.testing.assert_array_equal(recon.F, F)
     assert not recon.V.flags.writeable

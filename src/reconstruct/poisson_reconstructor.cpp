@@ -44,6 +44,21 @@ TargetMode parse_target_mode(std::string_view name) {
                           "' (expected rotate or project)");
 }
 
+std::string_view to_string(SmoothTerm term) {
+  switch (term) {
+    case SmoothTerm::kPaper: return "paper";
+    case SmoothTerm::kResidual: return "residual";
+  }
+  return "?";
+}
+
+SmoothTerm parse_smooth_term(std::string_view name) {
+  if (name == "paper") return SmoothTerm::kPaper;
+  if (name == "residual") return SmoothTerm::kResidual;
+  throw InvalidInputError("parse_smooth_term: unknown smooth term '" + std::string(name) +
+                          "' (expected paper or residual)");
+}
+
 void ReconstructParams::validate() const {
   if (!std::isfinite(lambda) || lambda < 0.0) {
     throw InvalidInputError("ReconstructParams: lambda must be finite and >= 0, got " + std::to_string(lambda));
@@ -77,6 +92,39 @@ Matrix3d unfolding_rotation(const Vector3d& a, const Vector3d& b, const Vector3d
   const Vector3d ti = -hi;  // where h_j must go
   // Orthonormal frames (u, h_j, u × h_j) → (u, -h_i, u × -h_i): both right-handed, so a rotation.
   return u * u.transpose() + ti * hj.transpose() + u.cross(ti) * u.cross(hj).transpose();
+}
+
+// An interior edge (a, b) carrying E_smooth: its faces and their corners opposite the edge.
+struct SmoothEdge {
+  std::int32_t a, b, fi, fj, qi, qj;
+};
+
+// The edge's term for one coordinate: D (3 by 4) maps the values at `vertex` (f_i's corners, then
+// q_j) to ∇g_i − R_ij ∇g_j; weight = l_e (times λ/l̄e by the caller).
+struct SmoothElement {
+  std::array<std::int32_t, 4> vertex;
+  Eigen::Matrix<double, 3, 4> D;
+  Matrix3d R;
+  double length;
+};
+
+void smooth_element(const RowMatrixX3d& V, const RowMatrixX3i& F, const SmoothEdge& s, SmoothElement& el) {
+  FaceGeometry gi, gj;
+  detail::face_geometry(V, F, s.fi, gi);
+  detail::face_geometry(V, F, s.fj, gj);
+  el.R = unfolding_rotation(V.row(s.a).transpose(), V.row(s.b).transpose(), V.row(s.qi).transpose(),
+                            V.row(s.qj).transpose());
+  el.vertex = {F(s.fi, 0), F(s.fi, 1), F(s.fi, 2), -1};
+  el.D.setZero();
+  for (int c = 0; c < 3; ++c) el.D.col(c) = gi.grad[c];
+  for (int c = 0; c < 3; ++c) {
+    const std::int32_t v = F(s.fj, c);
+    int slot = 0;
+    while (slot < 3 && el.vertex[slot] != v) ++slot;
+    if (slot == 3) el.vertex[3] = v;
+    el.D.col(slot) -= el.R * gj.grad[c];
+  }
+  el.length = (V.row(s.a) - V.row(s.b)).norm();
 }
 
 /// Undirected edges of F with their incident faces (CSR). Built without sorting, since this runs
@@ -175,6 +223,7 @@ struct PoissonReconstructor::Impl {
   double spring_weight = 0.0;            // kDegenerateSpring / l̄e²
   std::vector<std::array<std::int32_t, 2>> springs;
   SparseMatrixd coupling;                // unknowns by fixed: the matrix's columns of fixed vertices
+  std::vector<SmoothEdge> smooth_edges;  // kept for SmoothTerm::kResidual's right-hand side
   SpdSolver solver;
   Index unknowns = 0;
 
@@ -307,10 +356,8 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
     return F(f, 0);  // unreachable for non-degenerate faces
   };
   // Interior edges carrying E_smooth, and springs of degenerate faces.
-  struct SmoothEdge {
-    std::int32_t e, fi, fj, qi, qj;  // edge, its faces, their corners opposite the edge
-  };
-  std::vector<SmoothEdge> smooth;
+  std::vector<SmoothEdge>& smooth = smooth_edges;
+  smooth.clear();
   smooth.reserve(static_cast<size_t>(ne));
   for (Index e = 0; e < ne; ++e) {
     const std::int64_t count = edges.ptr[e + 1] - edges.ptr[e];
@@ -319,7 +366,7 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
     const std::int32_t fi = edges.faces[edges.ptr[e]], fj = edges.faces[edges.ptr[e] + 1];
     if (fi == fj || degenerate[fi] || degenerate[fj]) continue;
     const std::int32_t a = edges.a[e], b = edges.b[e];
-    smooth.push_back({static_cast<std::int32_t>(e), fi, fj, opposite(fi, a, b), opposite(fj, a, b)});
+    smooth.push_back({a, b, fi, fj, opposite(fi, a, b), opposite(fj, a, b)});
   }
   info.smooth_edges = static_cast<Index>(smooth.size());
   for (Index f = 0; f < nf; ++f) {
@@ -432,29 +479,12 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
     for (Index begin = 0; begin < ns; begin += kBlock) {
       const Index end = std::min(ns, begin + kBlock);
       tbb::parallel_for(tbb::blocked_range<Index>(begin, end, 1024), [&](const tbb::blocked_range<Index>& r) {
+        SmoothElement g;
         for (Index k = r.begin(); k != r.end(); ++k) {
-          const SmoothEdge& s = smooth[k];
-          const std::int32_t a = edges.a[s.e], b = edges.b[s.e];
-          FaceGeometry gi, gj;
-          detail::face_geometry(V, F, s.fi, gi);
-          detail::face_geometry(V, F, s.fj, gj);
-          const Matrix3d R = unfolding_rotation(V.row(a).transpose(), V.row(b).transpose(), V.row(s.qi).transpose(),
-                                                V.row(s.qj).transpose());
-          // D (3 by 4 slots: the corners of f_i, then q_j) maps one coordinate's slot values to
-          // ∇g_i - R_ij ∇g_j.
+          smooth_element(V, F, smooth[k], g);
           Element& el = elements[k - begin];
-          el.vertex = {F(s.fi, 0), F(s.fi, 1), F(s.fi, 2), -1};
-          Eigen::Matrix<double, 3, 4> D = Eigen::Matrix<double, 3, 4>::Zero();
-          for (int c = 0; c < 3; ++c) D.col(c) = gi.grad[c];
-          for (int c = 0; c < 3; ++c) {
-            const std::int32_t v = F(s.fj, c);
-            int slot = 0;
-            while (slot < 3 && el.vertex[slot] != v) ++slot;
-            if (slot == 3) el.vertex[3] = v;
-            D.col(slot) -= R * gj.grad[c];
-          }
-          const double le = (V.row(a) - V.row(b)).norm();
-          el.K = (smooth_scale * le) * (D.transpose() * D);
+          el.vertex = g.vertex;
+          el.K = (smooth_scale * g.length) * (g.D.transpose() * g.D);
         }
       });
       for (Index k = begin; k < end; ++k) {
@@ -476,6 +506,7 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
     coupling.setFromTriplets(coupling_entries.begin(), coupling_entries.end());
   }
   info.assemble_s = seconds_since(t_assemble);
+  if (params.smooth_term != SmoothTerm::kResidual) std::vector<SmoothEdge>().swap(smooth_edges);
 
   if (unknowns == 0) {
     info.solver = solver.info();
@@ -508,6 +539,9 @@ Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
   const RowMatrixX3i& F = ref.F;
   const Index nf = F.rows();
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(unknowns, 3);
+  const bool residual = params.smooth_term == SmoothTerm::kResidual && !smooth_edges.empty();
+  // The residual smoothness term needs every face's target Jacobian J*_f (= M_f P_f); kept only then.
+  FaceGradients targets(residual ? nf : 0, 9);
   // Per-face work (geometry, target map) in parallel blocks into a buffer, scattered serially:
   // b_a += (A_f/Ā) J_f ∇φ_a for the three corners a of face f.
   constexpr Index kBlock = 1 << 15;
@@ -519,6 +553,7 @@ Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
         auto row = contrib.row(f - begin);
         if (degenerate[f]) {
           row.setZero();
+          if (residual) targets.row(f).setZero();
           continue;
         }
         FaceGeometry g;
@@ -531,12 +566,51 @@ Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
         }
         const double w = g.area * poisson_scale;
         for (int s = 0; s < 3; ++s) row.segment<3>(3 * s) = w * (J * g.grad[s]).transpose();
+        if (residual) {
+          const Matrix3d Jt = G != nullptr ? J : Matrix3d(J * (Matrix3d::Identity() - g.normal * g.normal.transpose()));
+          Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(targets.row(f).data()) = Jt;
+        }
       }
     });
     for (Index f = begin; f < end; ++f) {
       for (int s = 0; s < 3; ++s) {
         const std::int32_t r = var[F(f, s)];
         if (r >= 0) B.row(r) += contrib.row(f - begin).segment<3>(3 * s);
+      }
+    }
+  }
+  if (residual) {
+    // E_smooth on the misfit: w_e |D_e x_k − τ_k|² with τ_k = ∇g*_{i,k} − R_ij ∇g*_{j,k} adds
+    // w_e D_eᵀ τ_k to the right-hand side (the matrix is the paper's).
+    const double smooth_scale = params.lambda / info.mean_edge_length;
+    const Index ns = static_cast<Index>(smooth_edges.size());
+    struct Contribution {
+      std::array<std::int32_t, 4> vertex;
+      Eigen::Matrix<double, 4, 3> C;
+    };
+    std::vector<Contribution> buffer(static_cast<size_t>(std::min(ns, kBlock)));
+    for (Index begin = 0; begin < ns; begin += kBlock) {
+      const Index end = std::min(ns, begin + kBlock);
+      tbb::parallel_for(tbb::blocked_range<Index>(begin, end, 1024), [&](const tbb::blocked_range<Index>& r) {
+        SmoothElement el;
+        for (Index k = r.begin(); k != r.end(); ++k) {
+          const SmoothEdge& e = smooth_edges[static_cast<size_t>(k)];
+          smooth_element(V, F, e, el);
+          const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Ji(targets.row(e.fi).data());
+          const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Jj(targets.row(e.fj).data());
+          const Matrix3d T = Ji.transpose() - el.R * Jj.transpose();  // column k: τ_k
+          Contribution& c = buffer[static_cast<size_t>(k - begin)];
+          c.vertex = el.vertex;
+          c.C = (smooth_scale * el.length) * (el.D.transpose() * T);
+        }
+      });
+      for (Index k = begin; k < end; ++k) {
+        const Contribution& c = buffer[static_cast<size_t>(k - begin)];
+        for (int p = 0; p < 4; ++p) {
+          if (c.vertex[p] < 0) continue;
+          const std::int32_t r = var[c.vertex[p]];
+          if (r >= 0) B.row(r) += c.C.row(p);
+        }
       }
     }
   }

@@ -201,10 +201,14 @@ TEST(Coating, SharpTargetRgnPeelingBeatsLaplacianPeeling) {
     return err;
   };
   const double rgn = run(rgn_peel(), "rgn peel sigma_s=4");
-  // E_smooth (λ = 0.5) rounds the cube's edges in the target's base by several degrees; λ = 0 keeps them.
+  // The paper's E_smooth (λ = 0.5) rounds the cube's edges in the target's base by several degrees;
+  // λ = 0 keeps them, and so does the default residual term (it smooths only the misfit).
   PeelParams plain = rgn_peel();
   plain.reconstruct.lambda = 0.0;
   const double rgn0 = run(plain, "rgn peel sigma_s=4 lambda=0");
+  PeelParams paper = rgn_peel();
+  paper.reconstruct.smooth_term = SmoothTerm::kPaper;
+  const double rgn_paper = run(paper, "rgn peel sigma_s=4 paper E_smooth");
   double best_laplacian = 1e9;
   for (const int it : {5, 10, 20}) {
     const std::string name = "laplacian peel " + std::to_string(it) + " iterations";
@@ -212,7 +216,8 @@ TEST(Coating, SharpTargetRgnPeelingBeatsLaplacianPeeling) {
   }
   std::printf("[figure] bare cube against the truth: %.3f deg\n", normal_error_deg(s.cube.base.V, truth, F));
   EXPECT_LT(rgn, 0.5 * best_laplacian);
-  EXPECT_LT(rgn0, rgn);
+  EXPECT_LT(rgn0, rgn_paper);
+  EXPECT_LT(rgn, 1.05 * rgn0);
 }
 
 TEST(Coating, TargetWithOtherConnectivity) {

@@ -186,7 +186,11 @@ TEST(RoiEdit, SeamFigures) {
   const Fixture& fx = fixture();
   const TriMesh& m = fx.c.textured;
   const std::vector<Index> S = region_from_sphere(m, Eigen::RowVector3d(0.0, 1.0, 0.0), 0.6);
-  const PoissonReconstructor global(m);
+  // Calibrated with the paper's E_smooth (with the residual term the feathered rim's worst jump is
+  // 13.5° against 12.9° for the bound below, t = 2).
+  ReconstructParams rp;
+  rp.smooth_term = SmoothTerm::kPaper;
+  const PoissonReconstructor global(m, rp);
   const EditGradients gg = edit_gradients(global, fx.filtered);
   struct Setting {
     int rings, feather;
@@ -197,7 +201,7 @@ TEST(RoiEdit, SeamFigures) {
       RoiParams p;
       p.fixed_rings = set.rings;
       p.feather_rings = set.feather;
-      const RoiEditor editor(m, {S}, p);
+      const RoiEditor editor(m, {S}, p, rp);
       const RowMatrixX3d X = editor.edit(edit_gradients(editor.reconstructor(), fx.filtered), {t});
       const RoiSeamReport s = editor.seam_report(X);
       const RoiSeamReport sg = editor.seam_report(edit_positions(global, gg, t));

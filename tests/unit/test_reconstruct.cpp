@@ -93,7 +93,10 @@ std::vector<NamedMesh> own_normal_meshes() {
 /// Eq. 2 evaluated directly from the paper's formulas, independently of the assembly: per-face hat
 /// gradients of the reference mesh, targets J*_f from target_gradients, and R_ij built as the
 /// rotation about the shared edge that maps f_j's plane onto f_i's with f_j on the far side.
-double update_energy(const TriMesh& ref, const RowMatrixX3d& X, const FaceGradients& T, double lambda) {
+// Eq. 2 evaluated directly; with `residual`, E_smooth compares the misfits J_f(X) − T_f
+// (SmoothTerm::kResidual) instead of the gradients themselves (the paper, kPaper).
+double update_energy(const TriMesh& ref, const RowMatrixX3d& X, const FaceGradients& T, double lambda,
+                     bool residual = false) {
   const Index nf = ref.num_faces();
   const double abar = mean_face_area(ref), lbar = mean_edge_length(ref);
   std::vector<Eigen::Matrix3d> J(nf);  // J_f(X): row k = gradient of coordinate k on face f
@@ -144,32 +147,56 @@ double update_energy(const TriMesh& ref, const RowMatrixX3d& X, const FaceGradie
         best = R;
       }
     }
-    e_smooth += (b - a).norm() * (J[i].transpose() - best * J[j].transpose()).squaredNorm();
+    Eigen::Matrix3d Ji = J[i], Jj = J[j];
+    if (residual) {
+      Ji -= Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(T.row(i).data());
+      Jj -= Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(T.row(j).data());
+    }
+    e_smooth += (b - a).norm() * (Ji.transpose() - best * Jj.transpose()).squaredNorm();
   }
   return e_poisson / abar + lambda * e_smooth / lbar;
 }
 
-// The solution minimises Eq. 2 as written: no direction lowers the directly evaluated energy
-// (first-order change ≈ 0, second-order change > 0).
+// The solution minimises Eq. 2 as written (kPaper), or with E_smooth on the misfit (kResidual): no
+// direction lowers the directly evaluated energy (first-order change ≈ 0, second-order change > 0).
 TEST(PoissonReconstructor, SolutionMinimisesEquationTwoAsWritten) {
   const TriMesh mesh = concat(bumpy(icosphere(2), 0.1), [] {
     TriMesh m = grid_plane(4);
     for (Index v = 0; v < m.V.rows(); ++v) m.V(v, 2) = 0.3 * m.V(v, 0) * m.V(v, 1);
     return m;
   }(), Eigen::RowVector3d(3, 0, 0));
-  for (TargetMode mode : {TargetMode::kRotate, TargetMode::kProject}) {
-    ReconstructParams p = with_lambda(0.5);
-    p.target = mode;
-    PoissonReconstructor rec(mesh, p);
-    const FaceGradients T = rec.target_gradients(perturbed_normals(mesh, 0.5, 21));
-    const RowMatrixX3d X = rec.solve_gradients(T);
-    const double e0 = update_energy(mesh, X, T, 0.5);
-    for (std::uint64_t seed : {1, 2, 3}) {
-      const RowMatrixX3d d = random_unit_rows(mesh.num_vertices(), 100 + seed) * 1e-3;
-      const double plus = update_energy(mesh, X + d, T, 0.5), minus = update_energy(mesh, X - d, T, 0.5);
-      const double second = 0.5 * (plus + minus) - e0;
-      EXPECT_GT(second, 0.0);
-      EXPECT_LT(std::abs(plus - minus) / 2.0, 1e-6 * second) << "first-order change at the solution";
+  for (SmoothTerm term : {SmoothTerm::kPaper, SmoothTerm::kResidual}) {
+    for (TargetMode mode : {TargetMode::kRotate, TargetMode::kProject}) {
+      ReconstructParams p = with_lambda(0.5);
+      p.target = mode;
+      p.smooth_term = term;
+      const bool residual = term == SmoothTerm::kResidual;
+      PoissonReconstructor rec(mesh, p);
+      const FaceGradients T = rec.target_gradients(perturbed_normals(mesh, 0.5, 21));
+      const RowMatrixX3d X = rec.solve_gradients(T);
+      const double e0 = update_energy(mesh, X, T, 0.5, residual);
+      for (std::uint64_t seed : {1, 2, 3}) {
+        const RowMatrixX3d d = random_unit_rows(mesh.num_vertices(), 100 + seed) * 1e-3;
+        const double plus = update_energy(mesh, X + d, T, 0.5, residual);
+        const double minus = update_energy(mesh, X - d, T, 0.5, residual);
+        const double second = 0.5 * (plus + minus) - e0;
+        EXPECT_GT(second, 0.0);
+        EXPECT_LT(std::abs(plus - minus) / 2.0, 1e-6 * second)
+            << "first-order change at the solution, " << to_string(term) << ", " << to_string(mode);
+      }
+    }
+  }
+}
+
+// With E_smooth on the misfit, targets that fit together (the input's own normals) are met
+// exactly at any λ: the input comes back, curved or not.
+TEST(PoissonReconstructor, ResidualSmoothTermOwnNormalsReturnTheInputAtAnyLambda) {
+  for (const auto& [name, mesh] : own_normal_meshes()) {
+    for (double lambda : {0.5, 2.0}) {
+      ReconstructParams p = with_lambda(lambda);
+      p.smooth_term = SmoothTerm::kResidual;
+      PoissonReconstructor rec(mesh, p);
+      EXPECT_LT(max_error_rel(rec.solve(face_normals(mesh)), mesh), kReturnTol) << name << ", lambda " << lambda;
     }
   }
 }
@@ -196,24 +223,29 @@ TEST(PoissonReconstructor, LambdaZeroOwnNormalsWithTheEigenFallback) {
   EXPECT_LT(max_error_rel(rec.solve(face_normals(mesh)), mesh), kReturnTol);
 }
 
-// E_smooth vanishes at the input only where neighbouring faces are coplanar (R_ij = I and equal
+// The paper's E_smooth (kPaper) vanishes at the input only where neighbouring faces are coplanar (R_ij = I and equal
 // projectors): a flat mesh comes back exactly with λ = 0.5, a curved one moves a little (the
 // smoothness term sees the curvature of the coordinate functions' gradient fields), and the
 // deviation shrinks with λ.
 TEST(PoissonReconstructor, LambdaHalfOwnNormalsIsExactOnlyWhereFlat) {
+  auto paper = [](double lambda) {
+    ReconstructParams p = with_lambda(lambda);
+    p.smooth_term = SmoothTerm::kPaper;
+    return p;
+  };
   TriMesh plane = grid_plane(8);
-  PoissonReconstructor flat(plane, with_lambda(0.5));
+  PoissonReconstructor flat(plane, paper(0.5));
   EXPECT_LT(max_error_rel(flat.solve(face_normals(plane)), plane), kTight);
 
   const TriMesh sphere = icosphere(3);
   const RowMatrixX3d N = face_normals(sphere);
-  const double e_half = max_error_rel(PoissonReconstructor(sphere, with_lambda(0.5)).solve(N), sphere);
-  const double e_tenth = max_error_rel(PoissonReconstructor(sphere, with_lambda(0.1)).solve(N), sphere);
+  const double e_half = max_error_rel(PoissonReconstructor(sphere, paper(0.5)).solve(N), sphere);
+  const double e_tenth = max_error_rel(PoissonReconstructor(sphere, paper(0.1)).solve(N), sphere);
   EXPECT_GT(e_half, 1e-6);  // not the input
   EXPECT_LT(e_half, 1e-2);  // but close: a slight uniform shrink
   EXPECT_LT(e_tenth, e_half);
   // The smoothness energy scales with the size squared: the sphere shrinks a little.
-  const RowMatrixX3d X = PoissonReconstructor(sphere, with_lambda(0.5)).solve(N);
+  const RowMatrixX3d X = PoissonReconstructor(sphere, paper(0.5)).solve(N);
   EXPECT_LT(X.rowwise().norm().mean(), 1.0 - 1e-6);
 }
 

@@ -56,6 +56,22 @@ std::string_view to_string(TargetMode mode);
 /// Parses "rotate" | "project". \throw InvalidInputError
 TargetMode parse_target_mode(std::string_view name);
 
+/// What E_smooth compares across each interior edge (--smooth-term, smooth_term).
+enum class SmoothTerm {
+  /// As printed in the paper: the new coordinate gradients of the two faces, ∇g_i − R_ij ∇g_j.
+  /// The reference mesh itself is not a minimiser where it bends, so λ > 0 also flattens sharp
+  /// edges and texture that the targets keep.
+  kPaper,
+  /// Their deviations from the targets, (∇g_i − ∇g*_i) − R_ij (∇g_j − ∇g*_j): the same matrix (the
+  /// factorisation is shared), an extra right-hand side term; targets that fit together exactly are
+  /// met exactly, and only the misfit is smoothed.
+  kResidual,
+};
+/// "paper", "residual".
+std::string_view to_string(SmoothTerm term);
+/// Parses "paper" | "residual". \throw InvalidInputError
+SmoothTerm parse_smooth_term(std::string_view name);
+
 /// Smallest shrink factor of TargetMode::kProject, reached at a 60° turn (cos 60°): shrink
 /// s(c) = c for c = n·n̂ >= 0.5, then s = min(1, 1 - c): back to 1 at 90° and beyond.
 inline constexpr double kProjectMinScale = 0.5;
@@ -73,6 +89,8 @@ struct ReconstructParams {
   /// (--target, target). Default kProject: it lands on the base where the paper's kRotate makes
   /// flattened texture spread out, with the same flips on the shared meshes (docs/reconstruct.md).
   TargetMode target = TargetMode::kProject;
+  /// What E_smooth compares (--smooth-term, smooth_term): the paper's gradients, or their misfit.
+  SmoothTerm smooth_term = SmoothTerm::kResidual;
   int sun_iterations = 20;                ///< iterations of the Sun et al. update (--sun-iterations, sun_iterations)
   SpdBackend solver = SpdBackend::kAuto;  ///< sparse Cholesky backend (--solver, solver)
   /// Fill-reducing ordering for CHOLMOD (--ordering, ordering): geometric nested dissection from
