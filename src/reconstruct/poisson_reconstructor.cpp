@@ -108,23 +108,33 @@ struct SmoothElement {
   double length;
 };
 
-void smooth_element(const RowMatrixX3d& V, const RowMatrixX3i& F, const SmoothEdge& s, SmoothElement& el) {
-  FaceGeometry gi, gj;
-  detail::face_geometry(V, F, s.fi, gi);
-  detail::face_geometry(V, F, s.fj, gj);
+// From the two faces' corner gradients (∇φ of f_i's and f_j's corners, 3 columns each).
+void smooth_element(const RowMatrixX3d& V, const RowMatrixX3i& F, const SmoothEdge& s, const Matrix3d& grad_i,
+                    const Matrix3d& grad_j, SmoothElement& el) {
   el.R = unfolding_rotation(V.row(s.a).transpose(), V.row(s.b).transpose(), V.row(s.qi).transpose(),
                             V.row(s.qj).transpose());
   el.vertex = {F(s.fi, 0), F(s.fi, 1), F(s.fi, 2), -1};
   el.D.setZero();
-  for (int c = 0; c < 3; ++c) el.D.col(c) = gi.grad[c];
+  el.D.leftCols<3>() = grad_i;
+  const Matrix3d rotated = el.R * grad_j;
   for (int c = 0; c < 3; ++c) {
     const std::int32_t v = F(s.fj, c);
     int slot = 0;
     while (slot < 3 && el.vertex[slot] != v) ++slot;
     if (slot == 3) el.vertex[3] = v;
-    el.D.col(slot) -= el.R * gj.grad[c];
+    el.D.col(slot) -= rotated.col(c);
   }
   el.length = (V.row(s.a) - V.row(s.b)).norm();
+}
+
+void smooth_element(const RowMatrixX3d& V, const RowMatrixX3i& F, const SmoothEdge& s, SmoothElement& el) {
+  FaceGeometry gi, gj;
+  detail::face_geometry(V, F, s.fi, gi);
+  detail::face_geometry(V, F, s.fj, gj);
+  Matrix3d Gi, Gj;
+  Gi << gi.grad[0], gi.grad[1], gi.grad[2];
+  Gj << gj.grad[0], gj.grad[1], gj.grad[2];
+  smooth_element(V, F, s, Gi, Gj, el);
 }
 
 /// Undirected edges of F with their incident faces (CSR). Built without sorting, since this runs
@@ -542,6 +552,7 @@ Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
   const bool residual = params.smooth_term == SmoothTerm::kResidual && !smooth_edges.empty();
   // The residual smoothness term needs every face's target Jacobian J*_f (= M_f P_f); kept only then.
   FaceGradients targets(residual ? nf : 0, 9);
+  FaceGradients grads(residual ? nf : 0, 9);  // column-major 3x3: the corners' ∇φ
   // Per-face work (geometry, target map) in parallel blocks into a buffer, scattered serially:
   // b_a += (A_f/Ā) J_f ∇φ_a for the three corners a of face f.
   constexpr Index kBlock = 1 << 15;
@@ -553,7 +564,10 @@ Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
         auto row = contrib.row(f - begin);
         if (degenerate[f]) {
           row.setZero();
-          if (residual) targets.row(f).setZero();
+          if (residual) {
+            targets.row(f).setZero();
+            grads.row(f).setZero();
+          }
           continue;
         }
         FaceGeometry g;
@@ -569,6 +583,8 @@ Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
         if (residual) {
           const Matrix3d Jt = G != nullptr ? J : Matrix3d(J * (Matrix3d::Identity() - g.normal * g.normal.transpose()));
           Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(targets.row(f).data()) = Jt;
+          Eigen::Map<Matrix3d> gf(grads.row(f).data());
+          gf << g.grad[0], g.grad[1], g.grad[2];
         }
       }
     });
@@ -595,7 +611,8 @@ Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
         SmoothElement el;
         for (Index k = r.begin(); k != r.end(); ++k) {
           const SmoothEdge& e = smooth_edges[static_cast<size_t>(k)];
-          smooth_element(V, F, e, el);
+          smooth_element(V, F, e, Eigen::Map<const Matrix3d>(grads.row(e.fi).data()),
+                         Eigen::Map<const Matrix3d>(grads.row(e.fj).data()), el);
           const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Ji(targets.row(e.fi).data());
           const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Jj(targets.row(e.fj).data());
           const Matrix3d T = Ji.transpose() - el.R * Jj.transpose();  // column k: τ_k
