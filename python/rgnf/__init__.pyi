@@ -304,6 +304,7 @@ def texture_edit(
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     return_normals: Literal[False] = False,
     progress: Progress = None,
 ) -> Float3: ...
@@ -323,6 +324,7 @@ def texture_edit(
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     return_normals: Literal[False] = False,
     progress: Progress = None,
 ) -> list[Float3]: ...
@@ -341,6 +343,7 @@ def texture_edit(
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     return_normals: bool = False,
     progress: Progress = None,
 ) -> Any:
@@ -374,6 +377,7 @@ class RoiEditor:
         target: TargetMode = "project",
         solver: SpdBackend = "auto",
         ordering: SpdOrdering = "geometric",
+        smooth_term: SmoothTerm = "residual",
         threads: int = 0,
         progress: Progress = None,
     ) -> None: ...
@@ -412,6 +416,7 @@ def decompose(
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     progress: Progress = None,
 ) -> dict[str, Any]:
     """`rgnf decompose`: {"bases", "details" (lists of (#V, 3), finest first), "F", "sigma_s",
@@ -450,6 +455,7 @@ def peel(
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     laplacian_iterations: int = 40,
     laplacian_step: float = 0.5,
     progress: Progress = None,
@@ -471,6 +477,7 @@ def extract_coating(
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "geometric",
+    smooth_term: SmoothTerm = "residual",
     laplacian_iterations: int = 40,
     laplacian_step: float = 0.5,
     progress: Progress = None,

@@ -26,12 +26,13 @@ FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, i
 }
 
 ReconstructParams reconstruct_params(double lambda, const std::string& target, const std::string& solver,
-                                     const std::string& ordering) {
+                                     const std::string& ordering, const std::string& smooth_term) {
   ReconstructParams p;
   p.lambda = lambda;
   p.target = parse_target_mode(target);
   p.solver = parse_spd_backend(solver);
   p.ordering = parse_spd_ordering(ordering);
+  p.smooth_term = parse_smooth_term(smooth_term);
   p.validate();
   return p;
 }

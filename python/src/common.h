@@ -167,9 +167,9 @@ decltype(auto) in_arena(int threads, Fn&& fn) {
 /// FilterParams from the keyword arguments every filtering call takes, validated.
 FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, int iterations,
                            const std::string& backend, int threads);
-/// ReconstructParams (update = poisson) from lambda_, target, solver, ordering, validated.
+/// ReconstructParams (update = poisson) from lambda_, target, solver, ordering, smooth_term, validated.
 ReconstructParams reconstruct_params(double lambda, const std::string& target, const std::string& solver,
-                                     const std::string& ordering);
+                                     const std::string& ordering, const std::string& smooth_term);
 /// PoissonReconstructor.info's dict.
 py::dict reconstruct_info_dict(const ReconstructInfo& info);
 /// v, or None when it is NaN or infinite (as the CLI's JSON writes it).
