@@ -26,9 +26,15 @@ def test_pth_file_makes_rgnf_importable_from_a_clean_environment(tmp_path):
     again = run(PACKAGE_PARENT, "--site-dir", site_dir)
     assert again.returncode == 0 and "up to date" in again.stdout
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    probe = subprocess.run(
-        [sys.executable, "-c", f"import site; site.addsitedir({str(site_dir)!r}); import rgnf; print(rgnf.__file__)"],
-        capture_output=True, text=True, env=env, cwd="/", timeout=120)
+    # -S: the interpreter's own site directories go on the path without running their .pth files,
+    # so an rgnf.pth installed there for another checkout of rgnf cannot answer for this one.
+    code = ("import site, sys\n"
+            "sys.path.extend(d for d in site.getsitepackages() if d not in sys.path)\n"
+            f"site.addsitedir({str(site_dir)!r})\n"
+            "import rgnf\n"
+            "print(rgnf.__file__)\n")
+    probe = subprocess.run([sys.executable, "-S", "-c", code], capture_output=True, text=True, env=env, cwd="/",
+                           timeout=120)
     assert probe.returncode == 0, probe.stderr
     assert pathlib.Path(probe.stdout.strip()).resolve() == pathlib.Path(rgnf.__file__).resolve()
 
