@@ -21,6 +21,7 @@
 #include <tbb/global_control.h>
 
 #include "cli_common.h"
+#include "edit_common.h"
 #include "reports.h"
 #include "rgnf/errors.h"
 #include "rgnf/filter/rolling_guidance.h"
@@ -38,12 +39,9 @@ struct FilterOptions {
   std::vector<int> iterations{FilterParams{}.iterations};
   std::string backend = "auto";
   int threads = 0;
-  double lambda = ReconstructParams{}.lambda;
+  ReconstructFlags reconstruct;
   std::string update = std::string(to_string(ReconstructParams{}.update));
-  std::string target = std::string(to_string(ReconstructParams{}.target));
-  std::string smooth_term = std::string(to_string(ReconstructParams{}.smooth_term));
   int sun_iterations = ReconstructParams{}.sun_iterations;
-  std::string solver = "auto", ordering = std::string(to_string(ReconstructParams{}.ordering));
   bool quiet = false;
 };
 
@@ -102,13 +100,8 @@ int run(const FilterOptions& o) {
 
   std::optional<ReconstructParams> rparams;
   if (!o.output.empty()) {
-    rparams.emplace();
+    rparams.emplace(o.reconstruct.params());
     rparams->update = parse_update_method(o.update);
-    rparams->target = parse_target_mode(o.target);
-    rparams->smooth_term = parse_smooth_term(o.smooth_term);
-    rparams->solver = parse_spd_backend(o.solver);
-    rparams->ordering = parse_spd_ordering(o.ordering);
-    rparams->lambda = o.lambda;
     rparams->sun_iterations = o.sun_iterations;
     rparams->validate();
   }
@@ -256,25 +249,11 @@ CommandRunner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--normals-out", o->normals_out, "write the filtered unit normals, one 'nx ny nz' line per face");
   app.add_option("--report", o->report, "write a JSON report (parameters, timings, flipped faces, memory)");
-  app.add_option("--lambda", o->lambda, "weight of the smoothness term of Eq. 2 (0 = plain Poisson)")
-      ->capture_default_str();
   app.add_option("--update", o->update, "vertex update: poisson (Eq. 2) or sun (Sun et al. 2007)")
       ->check(CLI::IsMember({"poisson", "sun"}))
       ->capture_default_str();
-  app.add_option("--smooth-term", o->smooth_term, "E_smooth compares: paper (the gradients, Eq. 2 as printed) or residual (their misfit to the targets: keeps sharp edges and texture the targets keep)")
-      ->check(CLI::IsMember({"paper", "residual"}))
-      ->capture_default_str();
-  app.add_option("--target", o->target,
-                 "triangle targets: project (onto the target plane: lands on the base) or rotate (the paper)")
-      ->check(CLI::IsMember({"rotate", "project"}))
-      ->capture_default_str();
   app.add_option("--sun-iterations", o->sun_iterations, "iterations of --update sun")->capture_default_str();
-  app.add_option("--solver", o->solver, "sparse Cholesky: auto, cholmod or eigen")
-      ->check(CLI::IsMember({"auto", "cholmod", "eigen"}))
-      ->capture_default_str();
-  app.add_option("--ordering", o->ordering, "fill-reducing ordering: geometric, auto, amd or metis (CHOLMOD)")
-      ->check(CLI::IsMember({"geometric", "auto", "amd", "metis"}))
-      ->capture_default_str();
+  add_reconstruct_flags(app, o->reconstruct);
   app.add_flag("-q,--quiet", o->quiet, "no stage timings or progress on stderr");
   return [o] { return run(*o); };
 }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli_common.h"
+#include "edit_common.h"
 #include "reports.h"
 #include "rgnf/errors.h"
 #include "rgnf/io/mesh_io.h"
@@ -20,10 +21,8 @@ namespace {
 
 struct ReconstructOptions {
   std::string input, normals, output, report;
-  std::string smooth_term = std::string(to_string(ReconstructParams{}.smooth_term));
-  std::string update = "poisson", target = std::string(to_string(ReconstructParams{}.target)), solver = "auto",
-              ordering = std::string(to_string(ReconstructParams{}.ordering));
-  double lambda = ReconstructParams{}.lambda;
+  ReconstructFlags reconstruct;
+  std::string update = "poisson";
   int sun_iterations = ReconstructParams{}.sun_iterations;
   bool quiet = false;
 };
@@ -34,13 +33,8 @@ int run(const ReconstructOptions& o) {
   ensure_not_an_input(o.output, {o.input, o.normals});
   ensure_mesh_output(o.output);
   if (!o.report.empty()) ensure_not_an_input(o.report, {o.input, o.normals});
-  ReconstructParams params;
+  ReconstructParams params = o.reconstruct.params();
   params.update = parse_update_method(o.update);
-  params.target = parse_target_mode(o.target);
-  params.smooth_term = parse_smooth_term(o.smooth_term);
-  params.solver = parse_spd_backend(o.solver);
-  params.ordering = parse_spd_ordering(o.ordering);
-  params.lambda = o.lambda;
   params.sun_iterations = o.sun_iterations;
   params.validate();
 
@@ -97,25 +91,11 @@ CommandRunner setup(CLI::App& app) {
   app.add_option("--normals", o->normals, "target face normals, one 'x y z' line per face (as --normals-out writes)")
       ->required();
   app.add_option("-o,--output", o->output, "output mesh")->required();
-  app.add_option("--lambda", o->lambda, "weight of the smoothness term of Eq. 2 (0 = plain Poisson)")
-      ->capture_default_str();
   app.add_option("--update", o->update, "vertex update: poisson (Eq. 2) or sun (Sun et al. 2007)")
       ->check(CLI::IsMember({"poisson", "sun"}))
       ->capture_default_str();
-  app.add_option("--smooth-term", o->smooth_term, "E_smooth compares: paper (the gradients, Eq. 2 as printed) or residual (their misfit to the targets: keeps sharp edges and texture the targets keep)")
-      ->check(CLI::IsMember({"paper", "residual"}))
-      ->capture_default_str();
-  app.add_option("--target", o->target,
-                 "triangle targets: rotate (the paper: area kept) or project (onto the target plane: lands on the base)")
-      ->check(CLI::IsMember({"rotate", "project"}))
-      ->capture_default_str();
   app.add_option("--sun-iterations", o->sun_iterations, "iterations of --update sun")->capture_default_str();
-  app.add_option("--solver", o->solver, "sparse Cholesky: auto, cholmod or eigen")
-      ->check(CLI::IsMember({"auto", "cholmod", "eigen"}))
-      ->capture_default_str();
-  app.add_option("--ordering", o->ordering, "fill-reducing ordering: geometric, auto, amd or metis (CHOLMOD)")
-      ->check(CLI::IsMember({"geometric", "auto", "amd", "metis"}))
-      ->capture_default_str();
+  add_reconstruct_flags(app, o->reconstruct);
   app.add_option("--report", o->report, "write a JSON report (timings, flipped faces, solver)");
   app.add_flag("-q,--quiet", o->quiet, "no stage timings or progress on stderr");
   return [o] { return run(*o); };

@@ -1,6 +1,6 @@
 #pragma once
-// Flags shared by the application subcommands (edit, decompose, recompose, coating): the filter's
-// and the vertex update's parameters, mapped 1:1 to FilterParams / ReconstructParams, and their
+// Flags shared by the subcommands that filter or reconstruct (filter, reconstruct, edit, decompose,
+// coating): the filter's and the vertex update's parameters, mapped 1:1 to FilterParams / ReconstructParams, and their
 // JSON for reports.
 
 #include <memory>
@@ -37,7 +37,7 @@ struct ReconstructFlags {
 /// --sigma-s (unless `with_sigma` is false: the command has its own scale flags), --sigma-s-abs,
 /// --sigma-r, --iterations, --backend, --threads.
 void add_filter_flags(CLI::App& app, FilterFlags& f, bool with_sigma = true);
-/// --lambda, --target, --solver, --ordering.
+/// --lambda, --smooth-term, --target, --solver, --ordering.
 void add_reconstruct_flags(CLI::App& app, ReconstructFlags& r);
 
 /// Bounds every parallel stage by --threads (null when 0 = all cores).
