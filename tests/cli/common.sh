@@ -1,4 +1,4 @@
-# Shared helpers of the evaluation CLI tests (sourced). Sets RGNF, SHARED, WORK, PY; run, fail, expect_error.
+# Shared helpers of the CLI tests (sourced). Sets RGNF, SHARED, WORK, PY; run, fail, expect_error, json_check, finish.
 set -u
 RGNF=$(realpath "$1")
 SHARED=$2

@@ -13,20 +13,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 [ -f "$MESH" ] || fail "missing shared mesh $MESH"
 "$RGNF" --help 2>&1 | grep -q "^ *coating" || fail "rgnf coating is not registered"
 
-cat >"$T/objtools.py" <<'PY'
-import math
-def verts(p):
-    return [tuple(float(x) for x in l.split()[1:4]) for l in open(p) if l.startswith('v ')]
-def faces(p):
-    return [[int(x.split('/')[0]) for x in l.split()[1:4]] for l in open(p) if l.startswith('f ')]
-def diag(v):
-    lo = [min(p[j] for p in v) for j in range(3)]; hi = [max(p[j] for p in v) for j in range(3)]
-    return math.dist(lo, hi)
-def maxdev(a, b):
-    assert len(a) == len(b), f"vertex count {len(a)} vs {len(b)}"
-    return max(abs(p[j] - q[j]) for p, q in zip(a, b) for j in range(3))
-PY
-export PYTHONPATH=$T
+export PYTHONPATH="$(cd "$(dirname "$0")" && pwd)" PYTHONDONTWRITEBYTECODE=1  # objtools.py
 
 for PEEL in "--peel rgn --sigma-s 3" "--peel laplacian --laplacian-iterations 10"; do
   # shellcheck disable=SC2086

@@ -2,7 +2,7 @@
 # rgnf compare: zero errors for identical meshes, the JSON keys, positive errors for a textured
 # input against its base, one-line errors.
 #   bash test_compare.sh <rgnf binary> <shared dir>
-source "$(dirname "$0")/eval_common.sh"
+source "$(dirname "$0")/common.sh"
 
 run synth cube-bumps -o "$WORK/in.ply" --gt "$WORK/gt.ply" --resolution 16 -q
 [ "$rc" -eq 0 ] || fail "synth exit $rc: $err"

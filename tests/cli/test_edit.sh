@@ -12,19 +12,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 [ -f "$MESH" ] || fail "missing shared mesh $MESH"
 "$RGNF" --help 2>&1 | grep -q "^ *edit" || fail "rgnf edit is not registered"
 
-# Vertex positions of an OBJ as Python floats (doubles: exact for the round-trip decimals we write).
-cat >"$T/objtools.py" <<'PY'
-import math
-def verts(p):
-    return [tuple(float(x) for x in l.split()[1:4]) for l in open(p) if l.startswith('v ')]
-def diag(v):
-    lo = [min(p[j] for p in v) for j in range(3)]; hi = [max(p[j] for p in v) for j in range(3)]
-    return math.dist(lo, hi)
-def maxdev(a, b):
-    assert len(a) == len(b), f"vertex count {len(a)} vs {len(b)}"
-    return max(abs(p[j] - q[j]) for p, q in zip(a, b) for j in range(3))
-PY
-export PYTHONPATH=$T
+export PYTHONPATH="$(cd "$(dirname "$0")" && pwd)" PYTHONDONTWRITEBYTECODE=1  # objtools.py
 
 # 1. t = 1, λ = 0: the input comes back (≤ 1e-6 of the diagonal).
 "$RGNF" edit "$MESH" -o "$T/keep.obj" --t 1 --lambda 0 -q || fail "t = 1 exited $?"

@@ -3,7 +3,7 @@
 # with one factorisation, backends agree, --quiet, bad input and absurd parameters give one line and
 # exit 2 (3 for I/O) without leaving an output file, an input is never overwritten.
 #   bash test_filter.sh <rgnf binary> <shared dir>
-source "$(dirname "$0")/eval_common.sh"
+source "$(dirname "$0")/common.sh"
 IN="$SHARED/meshes/fandisk.off"
 
 # --- normals only, then the whole pipeline with a report ---

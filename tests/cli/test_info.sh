@@ -2,35 +2,9 @@
 # rgnf info: exit codes (0 ok, 2 bad input or arguments, 3 I/O), exactly one JSON object on stdout
 # with the required keys and the MANIFEST counts, one clear stderr line on failure, nothing on stdout.
 #   bash test_info.sh <rgnf binary> <shared dir>
-set -u
-RGNF=$(realpath "$1")
-SHARED=$2
+source "$(dirname "$0")/common.sh"
 HERE=$(cd "$(dirname "$0")" && pwd)
 DATA="$HERE/../data"
-PY=/usr/bin/python3
-WORK=$(mktemp -d)
-trap 'rm -rf "$WORK"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-
-# run ARGS...: sets rc, out (stdout), err (stderr)
-run() {
-  "$RGNF" "$@" >"$WORK/out" 2>"$WORK/err"
-  rc=$?
-  out=$(cat "$WORK/out")
-  err=$(cat "$WORK/err")
-}
-
-# expect_error CODE SUBSTRING ARGS...: exit code, exactly one stderr line containing SUBSTRING, empty stdout.
-expect_error() {
-  local code=$1 sub=$2
-  shift 2
-  run "$@"
-  [ "$rc" -eq "$code" ] || fail "rgnf $*: exit $rc, expected $code (stderr: $err)"
-  [ "$(wc -l <"$WORK/err")" -eq 1 ] || fail "rgnf $*: stderr is not one line: $err"
-  [[ "$err" == *"$sub"* ]] || fail "rgnf $*: stderr lacks '$sub': $err"
-  [ -z "$out" ] || fail "rgnf $*: stdout not empty on failure: $out"
-}
 
 # --- success: JSON keys and MANIFEST counts ---
 MESH="$SHARED/meshes/bunny_tiny_npm.obj"

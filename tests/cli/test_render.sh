@@ -2,7 +2,7 @@
 # rgnf render: writes a PNG of the requested size, headless and deterministically; the colour
 # modes need a reference with the same faces; one-line errors.
 #   bash test_render.sh <rgnf binary> <shared dir>
-source "$(dirname "$0")/eval_common.sh"
+source "$(dirname "$0")/common.sh"
 
 run synth sphere-bumps -o "$WORK/in.ply" --gt "$WORK/gt.ply" --resolution 3 -q
 png_size() { "$PY" -c "import struct,sys; d=open(sys.argv[1],'rb').read(24); assert d[:8]==b'\x89PNG\r\n\x1a\n'; print('%dx%d' % struct.unpack('>II', d[16:24]))" "$1"; }

@@ -2,7 +2,7 @@
 # rgnf smooth: every method writes a mesh with the input's faces, reports its parameters, and
 # rejects flags that do not apply to it; the properties are pinned by tests/unit/test_smooth_*.
 #   bash test_smooth.sh <rgnf binary> <shared dir>
-source "$(dirname "$0")/eval_common.sh"
+source "$(dirname "$0")/common.sh"
 
 run synth cube-bumps -o "$WORK/in.ply" --gt "$WORK/gt.ply" --resolution 16 --noise 0.1 -q
 [ "$rc" -eq 0 ] || fail "synth exit $rc: $err"

@@ -2,7 +2,7 @@
 # rgnf synth: every case writes an input and a GT with the same faces; --list/--json report the
 # suggested sigmas; the same seed gives the same bytes; errors are one line with exit 2 (3 for I/O).
 #   bash test_synth.sh <rgnf binary> <shared dir>
-source "$(dirname "$0")/eval_common.sh"
+source "$(dirname "$0")/common.sh"
 
 run synth --list
 [ "$rc" -eq 0 ] || fail "synth --list exit $rc: $err"
