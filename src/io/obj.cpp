@@ -208,26 +208,8 @@ TriMesh parse_obj(std::string_view bytes, const std::string& name, const ReadOpt
 
 void format_obj(const TriMeshView& mesh, OutBuffer& out) {
   out.put("# written by rgnf\n");
-  for (Index v = 0; v < mesh.V.rows(); ++v) {
-    out.put("v ");
-    out.put_double(mesh.V(v, 0));
-    out.put(' ');
-    out.put_double(mesh.V(v, 1));
-    out.put(' ');
-    out.put_double(mesh.V(v, 2));
-    out.put('\n');
-    out.maybe_flush();
-  }
-  for (Index f = 0; f < mesh.F.rows(); ++f) {
-    out.put("f ");
-    out.put_int(std::int64_t{mesh.F(f, 0)} + 1);
-    out.put(' ');
-    out.put_int(std::int64_t{mesh.F(f, 1)} + 1);
-    out.put(' ');
-    out.put_int(std::int64_t{mesh.F(f, 2)} + 1);
-    out.put('\n');
-    out.maybe_flush();
-  }
+  put_vertex_lines(out, mesh, "v ");
+  put_face_lines(out, mesh, "f ", 1);
 }
 
 }  // namespace rgnf::detail

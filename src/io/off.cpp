@@ -176,25 +176,8 @@ void format_off(const TriMeshView& mesh, OutBuffer& out) {
   out.put(' ');
   out.put_int(mesh.F.rows());
   out.put(" 0\n");
-  for (Index v = 0; v < mesh.V.rows(); ++v) {
-    out.put_double(mesh.V(v, 0));
-    out.put(' ');
-    out.put_double(mesh.V(v, 1));
-    out.put(' ');
-    out.put_double(mesh.V(v, 2));
-    out.put('\n');
-    out.maybe_flush();
-  }
-  for (Index f = 0; f < mesh.F.rows(); ++f) {
-    out.put("3 ");
-    out.put_int(mesh.F(f, 0));
-    out.put(' ');
-    out.put_int(mesh.F(f, 1));
-    out.put(' ');
-    out.put_int(mesh.F(f, 2));
-    out.put('\n');
-    out.maybe_flush();
-  }
+  put_vertex_lines(out, mesh, "");
+  put_face_lines(out, mesh, "3 ", 0);
 }
 
 }  // namespace rgnf::detail

@@ -714,25 +714,8 @@ void format_ply(const TriMeshView& mesh, PlyEncoding encoding, OutBuffer& out) {
   out.put_int(mesh.F.rows());
   out.put("\nproperty list uchar int vertex_indices\nend_header\n");
   if (encoding == PlyEncoding::kAscii) {
-    for (Index v = 0; v < mesh.V.rows(); ++v) {
-      out.put_double(mesh.V(v, 0));
-      out.put(' ');
-      out.put_double(mesh.V(v, 1));
-      out.put(' ');
-      out.put_double(mesh.V(v, 2));
-      out.put('\n');
-      out.maybe_flush();
-    }
-    for (Index f = 0; f < mesh.F.rows(); ++f) {
-      out.put("3 ");
-      out.put_int(mesh.F(f, 0));
-      out.put(' ');
-      out.put_int(mesh.F(f, 1));
-      out.put(' ');
-      out.put_int(mesh.F(f, 2));
-      out.put('\n');
-      out.maybe_flush();
-    }
+    put_vertex_lines(out, mesh, "");
+    put_face_lines(out, mesh, "3 ", 0);
     return;
   }
   const bool swap = (encoding == PlyEncoding::kBinaryBigEndian) != (std::endian::native == std::endian::big);

@@ -149,6 +149,32 @@ std::string lower_extension(std::string_view path) {
   return ext;
 }
 
+void put_vertex_lines(OutBuffer& out, const TriMeshView& mesh, std::string_view prefix) {
+  for (Index v = 0; v < mesh.V.rows(); ++v) {
+    out.put(prefix);
+    out.put_double(mesh.V(v, 0));
+    out.put(' ');
+    out.put_double(mesh.V(v, 1));
+    out.put(' ');
+    out.put_double(mesh.V(v, 2));
+    out.put('\n');
+    out.maybe_flush();
+  }
+}
+
+void put_face_lines(OutBuffer& out, const TriMeshView& mesh, std::string_view prefix, int base) {
+  for (Index f = 0; f < mesh.F.rows(); ++f) {
+    out.put(prefix);
+    out.put_int(std::int64_t{mesh.F(f, 0)} + base);
+    out.put(' ');
+    out.put_int(std::int64_t{mesh.F(f, 1)} + base);
+    out.put(' ');
+    out.put_int(std::int64_t{mesh.F(f, 2)} + base);
+    out.put('\n');
+    out.maybe_flush();
+  }
+}
+
 void check_writable(const TriMeshView& mesh, std::string_view fn, const std::string& path) {
   const Index nv = mesh.V.rows();
   for (Index v = 0; v < nv; ++v) {

@@ -165,6 +165,11 @@ class OutBuffer {
   std::string buf_;
 };
 
+/// The text formats' records: one "<prefix>x y z" line per vertex (shortest round-trip decimals),
+/// one "<prefix>a b c" line per face with the indices plus `base` (1 for OBJ, 0 for OFF and PLY).
+void put_vertex_lines(OutBuffer& out, const TriMeshView& mesh, std::string_view prefix);
+void put_face_lines(OutBuffer& out, const TriMeshView& mesh, std::string_view prefix, int base);
+
 /// Lower-case copy of the extension of `path` without the dot ("" when none).
 std::string lower_extension(std::string_view path);
 
