@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include "rgnf/mesh/primitives.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -81,6 +83,42 @@ double mean_angle_deg(const RowMatrixX3d& a, const RowMatrixX3d& b) {
   double s = 0.0;
   for (Index i = 0; i < a.rows(); ++i) s += angle_deg(a.row(i), b.row(i));
   return a.rows() ? s / static_cast<double>(a.rows()) : 0.0;
+}
+
+AngleStats angle_stats(const RowMatrixX3d& a, const RowMatrixX3d& b) {
+  std::vector<double> ang(static_cast<size_t>(a.rows()));
+  for (Index i = 0; i < a.rows(); ++i) ang[i] = angle_deg(a.row(i), b.row(i));
+  double mean = 0.0;
+  for (double v : ang) mean += v;
+  mean /= static_cast<double>(ang.size());
+  std::sort(ang.begin(), ang.end());
+  return {mean, ang[ang.size() * 99 / 100], ang.back()};
+}
+
+TriMesh bumpy_cube(int n, double height, int bumps_per_side) {
+  TriMesh m = grid_cube(n);
+  for (Index v = 0; v < m.V.rows(); ++v) {
+    Eigen::RowVector3d p = m.V.row(v);
+    for (int axis = 0; axis < 3; ++axis) {
+      if (std::abs(std::abs(p(axis)) - 1.0) > 1e-12) continue;
+      const double u = p((axis + 1) % 3), w = p((axis + 2) % 3);
+      const double fade = (1 - u * u) * (1 - w * w);
+      const double bump = std::sin(M_PI * bumps_per_side * (u + 1) / 2) * std::sin(M_PI * bumps_per_side * (w + 1) / 2);
+      p(axis) += (p(axis) > 0 ? 1 : -1) * height * fade * bump * bump;
+    }
+    m.V.row(v) = p;
+  }
+  return m;
+}
+
+TriMesh bumpy_sphere(int subdiv, double height, int frequency) {
+  TriMesh m = icosphere(subdiv);
+  for (Index v = 0; v < m.V.rows(); ++v) {
+    const Eigen::RowVector3d p = m.V.row(v);
+    const double b = std::sin(frequency * p(0)) * std::sin(frequency * p(1)) * std::sin(frequency * p(2));
+    m.V.row(v) = p * (1.0 + height * b);
+  }
+  return m;
 }
 
 }  // namespace rgnf::test

@@ -26,6 +26,18 @@ double max_angle_deg(const RowMatrixX3d& a, const RowMatrixX3d& b);
 /// Mean angle between corresponding rows (unit vectors), in degrees.
 double mean_angle_deg(const RowMatrixX3d& a, const RowMatrixX3d& b);
 
+/// Mean, 99th percentile (nearest rank) and largest angle between corresponding rows, in degrees.
+struct AngleStats {
+  double mean, p99, max;
+};
+AngleStats angle_stats(const RowMatrixX3d& a, const RowMatrixX3d& b);
+
+/// grid_cube(n) with sharp edges and bumps_per_side² bumps of `height` on each face, fading to
+/// nothing at the edges.
+TriMesh bumpy_cube(int n, double height, int bumps_per_side);
+/// icosphere(subdiv) displaced radially by height·sin(f x) sin(f y) sin(f z), f = frequency.
+TriMesh bumpy_sphere(int subdiv, double height, int frequency);
+
 }  // namespace rgnf::test
 
 #define RGNF_EXPECT_MATRIX_NEAR(a, b, tol) EXPECT_TRUE(::rgnf::test::matrices_near((a), (b), (tol)))

@@ -23,6 +23,11 @@
 namespace rgnf {
 namespace {
 
+using test::angle_stats;
+using test::AngleStats;
+using test::bumpy_cube;
+using test::bumpy_sphere;
+
 using detail::kLatticeDim;
 using detail::kLatticeVertices;
 
@@ -34,48 +39,6 @@ FilterParams params(double ss, double sr, int it, int threads = 0) {
   p.backend = FilterBackend::kLattice;
   p.threads = threads;
   return p;
-}
-
-TriMesh bumpy_cube(int n, double height, int bumps_per_side) {
-  TriMesh m = grid_cube(n);
-  for (Index v = 0; v < m.V.rows(); ++v) {
-    Eigen::RowVector3d p = m.V.row(v);
-    for (int axis = 0; axis < 3; ++axis) {
-      if (std::abs(std::abs(p(axis)) - 1.0) > 1e-12) continue;
-      const double u = p((axis + 1) % 3), w = p((axis + 2) % 3);
-      const double fade = (1 - u * u) * (1 - w * w);
-      const double bump = std::sin(M_PI * bumps_per_side * (u + 1) / 2) * std::sin(M_PI * bumps_per_side * (w + 1) / 2);
-      p(axis) += (p(axis) > 0 ? 1 : -1) * height * fade * bump * bump;
-    }
-    m.V.row(v) = p;
-  }
-  return m;
-}
-
-TriMesh bumpy_sphere(int subdiv, double height, int frequency) {
-  TriMesh m = icosphere(subdiv);
-  for (Index v = 0; v < m.V.rows(); ++v) {
-    const Eigen::RowVector3d p = m.V.row(v);
-    const double b = std::sin(frequency * p(0)) * std::sin(frequency * p(1)) * std::sin(frequency * p(2));
-    m.V.row(v) = p * (1.0 + height * b);
-  }
-  return m;
-}
-
-struct AngleStats {
-  double mean, p99, max;
-};
-AngleStats angle_stats(const RowMatrixX3d& a, const RowMatrixX3d& b) {
-  std::vector<double> ang(static_cast<size_t>(a.rows()));
-  for (Index i = 0; i < a.rows(); ++i) {
-    const Eigen::RowVector3d x = a.row(i), y = b.row(i);
-    ang[i] = std::atan2(x.cross(y).norm(), x.dot(y)) * 180.0 / M_PI;
-  }
-  double mean = 0.0;
-  for (double v : ang) mean += v;
-  mean /= static_cast<double>(ang.size());
-  std::sort(ang.begin(), ang.end());
-  return {mean, ang[ang.size() * 99 / 100], ang.back()};
 }
 
 // Eq. 1's first iteration (a Gaussian of the area-weighted normals) by brute force, in double.
