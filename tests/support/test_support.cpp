@@ -95,7 +95,7 @@ AngleStats angle_stats(const RowMatrixX3d& a, const RowMatrixX3d& b) {
   return {mean, ang[ang.size() * 99 / 100], ang.back()};
 }
 
-TriMesh bumpy_cube(int n, double height, int bumps_per_side) {
+TriMesh sine_bumped_cube(int n, double height, int bumps_per_side) {
   TriMesh m = grid_cube(n);
   for (Index v = 0; v < m.V.rows(); ++v) {
     Eigen::RowVector3d p = m.V.row(v);
@@ -111,7 +111,7 @@ TriMesh bumpy_cube(int n, double height, int bumps_per_side) {
   return m;
 }
 
-TriMesh bumpy_sphere(int subdiv, double height, int frequency) {
+TriMesh sine_bumped_sphere(int subdiv, double height, int frequency) {
   TriMesh m = icosphere(subdiv);
   for (Index v = 0; v < m.V.rows(); ++v) {
     const Eigen::RowVector3d p = m.V.row(v);

@@ -34,9 +34,9 @@ AngleStats angle_stats(const RowMatrixX3d& a, const RowMatrixX3d& b);
 
 /// grid_cube(n) with sharp edges and bumps_per_side² bumps of `height` on each face, fading to
 /// nothing at the edges.
-TriMesh bumpy_cube(int n, double height, int bumps_per_side);
+TriMesh sine_bumped_cube(int n, double height, int bumps_per_side);
 /// icosphere(subdiv) displaced radially by height·sin(f x) sin(f y) sin(f z), f = frequency.
-TriMesh bumpy_sphere(int subdiv, double height, int frequency);
+TriMesh sine_bumped_sphere(int subdiv, double height, int frequency);
 
 }  // namespace rgnf::test
 

@@ -18,8 +18,8 @@ namespace {
 
 using test::angle_stats;
 using test::AngleStats;
-using test::bumpy_cube;
-using test::bumpy_sphere;
+using test::sine_bumped_cube;
+using test::sine_bumped_sphere;
 
 // Eq. 1 by brute force over all face pairs, in double, untruncated.
 RowMatrixX3d brute_force(const TriMesh& m, double sigma_s_rel, double sigma_r, int iterations) {
@@ -53,7 +53,7 @@ FilterParams params(double ss, double sr, int it, FilterBackend b) {
 }
 
 TEST(ExactBackend, MatchesBruteForceWithinTruncation) {
-  for (const TriMesh& m : {bumpy_cube(6, 0.15, 2), bumpy_sphere(3, 0.08, 9)}) {
+  for (const TriMesh& m : {sine_bumped_cube(6, 0.15, 2), sine_bumped_sphere(3, 0.08, 9)}) {
     for (double ss : {1.5, 3.0}) {
       const RowMatrixX3d ref = brute_force(m, ss, 0.3, 4);
       const RowMatrixX3d got = rolling_guidance_filter(m, params(ss, 0.3, 4, FilterBackend::kExact)).normals;
@@ -65,7 +65,7 @@ TEST(ExactBackend, MatchesBruteForceWithinTruncation) {
 }
 
 TEST(ExactBackend, FirstIterationIsGaussianAndInfiniteSigmaRIsGaussian) {
-  const TriMesh m = bumpy_cube(8, 0.15, 3);
+  const TriMesh m = sine_bumped_cube(8, 0.15, 3);
   const RowMatrixX3d gauss = brute_force(m, 2.0, std::numeric_limits<double>::infinity(), 1);
   const RowMatrixX3d it1 = rolling_guidance_filter(m, params(2.0, 0.3, 1, FilterBackend::kExact)).normals;
   EXPECT_LT(test::max_angle_deg(gauss, it1), 0.02);
@@ -81,7 +81,7 @@ TEST(ExactBackend, PlaneStaysPlane) {
 }
 
 TEST(ExactBackend, DegenerateFacesGiveNoNaN) {
-  TriMesh m = bumpy_cube(6, 0.1, 2);
+  TriMesh m = sine_bumped_cube(6, 0.1, 2);
   // Collapse a few faces to zero area by moving a corner onto another.
   for (Index f : {3, 40, 77}) m.V.row(m.F(f, 1)) = m.V.row(m.F(f, 0));
   const RowMatrixX3d n = rolling_guidance_filter(m, params(2.0, 0.3, 5, FilterBackend::kExact)).normals;
@@ -89,7 +89,7 @@ TEST(ExactBackend, DegenerateFacesGiveNoNaN) {
 }
 
 TEST(ExactBackend, DeterministicForAnyThreadCount) {
-  const TriMesh m = bumpy_sphere(4, 0.05, 12);
+  const TriMesh m = sine_bumped_sphere(4, 0.05, 12);
   FilterParams p = params(3.0, 0.3, 3, FilterBackend::kExact);
   p.threads = 1;
   const RowMatrixX3d a = rolling_guidance_filter(m, p).normals;
@@ -124,14 +124,14 @@ TEST_P(BackendTest, PlaneStaysPlane) {
 }
 
 TEST_P(BackendTest, DegenerateFacesGiveNoNaN) {
-  TriMesh m = bumpy_cube(10, 0.1, 3);
+  TriMesh m = sine_bumped_cube(10, 0.1, 3);
   for (Index f : {3, 40, 77, 500}) m.V.row(m.F(f, 1)) = m.V.row(m.F(f, 0));
   const RowMatrixX3d n = rolling_guidance_filter(m, params(3.0, 0.3, 5, GetParam())).normals;
   EXPECT_TRUE(n.allFinite());
 }
 
 TEST_P(BackendTest, DeterministicForAnyThreadCount) {
-  const TriMesh m = bumpy_sphere(4, 0.05, 12);
+  const TriMesh m = sine_bumped_sphere(4, 0.05, 12);
   FilterParams p = params(4.0, 0.3, 3, GetParam());
   p.threads = 1;
   const RowMatrixX3d a = rolling_guidance_filter(m, p).normals;
@@ -144,7 +144,7 @@ TEST_P(BackendTest, DeterministicForAnyThreadCount) {
 }
 
 TEST_P(BackendTest, RigidMotionAndUniformScaleChangeNothing) {
-  const TriMesh m = bumpy_cube(12, 0.12, 3);
+  const TriMesh m = sine_bumped_cube(12, 0.12, 3);
   TriMesh moved = m;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   for (Index v = 0; v < m.V.rows(); ++v)
@@ -161,7 +161,7 @@ TEST_P(BackendTest, RigidMotionAndUniformScaleChangeNothing) {
 }
 
 TEST_P(BackendTest, InfiniteSigmaRIsGaussian) {
-  const TriMesh m = bumpy_cube(8, 0.15, 3);
+  const TriMesh m = sine_bumped_cube(8, 0.15, 3);
   const RowMatrixX3d gauss = brute_force(m, 2.0, std::numeric_limits<double>::infinity(), 1);
   const RowMatrixX3d inf3 =
       rolling_guidance_filter(m, params(2.0, std::numeric_limits<double>::infinity(), 3, GetParam())).normals;
@@ -181,9 +181,9 @@ TEST(ClusterBackend, MatchesExact) {
     TriMesh mesh;
     double sigma_s;
   };
-  const Case cases[] = {{"bumpy cube", bumpy_cube(40, 0.08, 8), 5.0},
-                        {"bumpy sphere", bumpy_sphere(5, 0.04, 25), 5.0},
-                        {"bumpy cube, large sigma", bumpy_cube(40, 0.08, 8), 12.0},
+  const Case cases[] = {{"bumpy cube", sine_bumped_cube(40, 0.08, 8), 5.0},
+                        {"bumpy sphere", sine_bumped_sphere(5, 0.04, 25), 5.0},
+                        {"bumpy cube, large sigma", sine_bumped_cube(40, 0.08, 8), 12.0},
                         {"thin-walled box", thin_walled_box(30, 0.05), 5.0}};
   for (const Case& c : cases) {
     const RowMatrixX3d ex = rolling_guidance_filter(c.mesh, params(c.sigma_s, 0.3, 5, FilterBackend::kExact)).normals;

@@ -25,8 +25,8 @@ namespace {
 
 using test::angle_stats;
 using test::AngleStats;
-using test::bumpy_cube;
-using test::bumpy_sphere;
+using test::sine_bumped_cube;
+using test::sine_bumped_sphere;
 
 using detail::kLatticeDim;
 using detail::kLatticeVertices;
@@ -222,7 +222,7 @@ RowMatrixX3d reference_lattice(const TriMesh& m, double sigma_s_rel, double sigm
 // The backend is the published method: it matches the transcription up to float summation order
 // (faces are splatted in another order) and near-ties of the SIMD simplex search.
 TEST(LatticeBackend, MatchesPlainTranscriptionOfThePublishedMethod) {
-  for (const TriMesh& m : {bumpy_sphere(4, 0.05, 12), bumpy_cube(12, 0.1, 3)}) {
+  for (const TriMesh& m : {sine_bumped_sphere(4, 0.05, 12), sine_bumped_cube(12, 0.1, 3)}) {
     for (int iterations : {1, 3}) {
       const RowMatrixX3d ref = reference_lattice(m, 3.0, 0.3, iterations);
       const RowMatrixX3d got = rolling_guidance_filter(m, params(3.0, 0.3, iterations)).normals;
@@ -244,7 +244,7 @@ TEST(LatticeBackend, PlaneStaysPlane) {
 }
 
 TEST(LatticeBackend, DegenerateFacesGiveNoNaN) {
-  TriMesh m = bumpy_cube(10, 0.1, 3);
+  TriMesh m = sine_bumped_cube(10, 0.1, 3);
   for (Index f : {3, 40, 77, 500}) m.V.row(m.F(f, 1)) = m.V.row(m.F(f, 0));
   const RowMatrixX3d n = rolling_guidance_filter(m, params(3.0, 0.3, 5)).normals;
   EXPECT_TRUE(n.allFinite());
@@ -252,7 +252,7 @@ TEST(LatticeBackend, DegenerateFacesGiveNoNaN) {
 }
 
 TEST(LatticeBackend, DeterministicForAnyThreadCount) {
-  const TriMesh m = bumpy_sphere(5, 0.05, 12);
+  const TriMesh m = sine_bumped_sphere(5, 0.05, 12);
   const RowMatrixX3d a = rolling_guidance_filter(m, params(4.0, 0.3, 3, 1)).normals;
   for (int threads : {2, 3, 5, 8, 16}) {
     const RowMatrixX3d b = rolling_guidance_filter(m, params(4.0, 0.3, 3, threads)).normals;
@@ -262,7 +262,7 @@ TEST(LatticeBackend, DeterministicForAnyThreadCount) {
 
 // With σr = ∞ the guide never enters: every iteration is the first (a Gaussian), bit for bit.
 TEST(LatticeBackend, InfiniteSigmaRRepeatsTheGaussianIteration) {
-  const TriMesh m = bumpy_cube(12, 0.15, 3);
+  const TriMesh m = sine_bumped_cube(12, 0.15, 3);
   const RowMatrixX3d it1 = rolling_guidance_filter(m, params(3.0, 0.3, 1)).normals;
   const RowMatrixX3d inf3 = rolling_guidance_filter(m, params(3.0, std::numeric_limits<double>::infinity(), 3)).normals;
   EXPECT_TRUE((it1.array() == inf3.array()).all());
@@ -291,9 +291,9 @@ struct Case {
 // than σ and a face's total weight depends on where it falls in its simplex. Measured (mean / max,
 // degrees): bumpy cube 1.74 / 7.2, bumpy sphere 0.78 / 2.9, coarse bumpy cube at σs = 3 2.88 / 8.5.
 TEST(LatticeBackend, GaussianIterationCloseToExactGaussian) {
-  const Case cases[] = {{"bumpy cube", bumpy_cube(40, 0.08, 8), 5.0, 2.6, 11.0},
-                        {"bumpy sphere", bumpy_sphere(5, 0.04, 25), 5.0, 1.2, 4.5},
-                        {"coarse bumpy cube", bumpy_cube(12, 0.15, 3), 3.0, 4.3, 13.0}};
+  const Case cases[] = {{"bumpy cube", sine_bumped_cube(40, 0.08, 8), 5.0, 2.6, 11.0},
+                        {"bumpy sphere", sine_bumped_sphere(5, 0.04, 25), 5.0, 1.2, 4.5},
+                        {"coarse bumpy cube", sine_bumped_cube(12, 0.15, 3), 3.0, 4.3, 13.0}};
   for (const Case& c : cases) {
     FilterParams pe = params(c.sigma_s, 0.3, 1);
     pe.backend = FilterBackend::kExact;
@@ -313,8 +313,8 @@ TEST(LatticeBackend, GaussianIterationCloseToExactGaussian) {
 // Measured: bumpy cube mean 2.13, 2.35% of the faces beyond 10 degrees (faces along the cube's
 // edges that roll over to the other side: p99 84); bumpy sphere mean 1.49, max 4.5.
 TEST(LatticeBackend, RollingIterationsRoughlyMatchExact) {
-  const Case cases[] = {{"bumpy cube", bumpy_cube(40, 0.08, 8), 5.0, 3.2, 0.035},
-                        {"bumpy sphere", bumpy_sphere(5, 0.04, 25), 5.0, 2.2, 0.001}};
+  const Case cases[] = {{"bumpy cube", sine_bumped_cube(40, 0.08, 8), 5.0, 3.2, 0.035},
+                        {"bumpy sphere", sine_bumped_sphere(5, 0.04, 25), 5.0, 2.2, 0.001}};
   for (const Case& c : cases) {
     FilterParams pe = params(c.sigma_s, 0.3, 5);
     pe.backend = FilterBackend::kExact;
@@ -334,7 +334,7 @@ TEST(LatticeBackend, RollingIterationsRoughlyMatchExact) {
 // would filter the other's normals. With int32 keys they never meet: changing the far copy's
 // normals leaves the near copy's result bit for bit.
 TEST(LatticeBackend, FarCopiesDoNotAliasInTheKeys) {
-  const TriMesh a = bumpy_sphere(3, 0.08, 9);
+  const TriMesh a = sine_bumped_sphere(3, 0.08, 9);
   const double sigma_s = 2.0 * mean_edge_length(a);
   // Along x, key coordinates 0 and 1 move by ±7 per 7 / kElevationScale[0] σ: 2^16 of those.
   const double shift = 65536.0 * 7.0 / detail::kElevationScale[0] * sigma_s;
@@ -362,7 +362,7 @@ TEST(LatticeBackend, FarCopiesDoNotAliasInTheKeys) {
 }
 
 TEST(LatticeBackend, CoordinatesBeyondTheLatticeRangeThrow) {
-  const TriMesh m = bumpy_cube(4, 0.1, 1);
+  const TriMesh m = sine_bumped_cube(4, 0.1, 1);
   EXPECT_THROW(rolling_guidance_filter(m, params(2.0, 1e-9, 2)), InvalidInputError);
 }
 
