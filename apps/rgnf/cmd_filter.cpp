@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include <tbb/global_control.h>
 
 #include "cli_common.h"
 #include "edit_common.h"
@@ -106,9 +105,7 @@ int run(const FilterOptions& o) {
     rparams->validate();
   }
   // --threads bounds every parallel stage, not only the filter.
-  std::unique_ptr<tbb::global_control> thread_limit;
-  if (o.threads > 0)
-    thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+  const auto thread_limit = limit_threads(o.threads);
 
   Stopwatch stage;
   const TriMesh mesh = read_mesh(o.input);
