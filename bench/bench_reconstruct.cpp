@@ -32,7 +32,7 @@
 namespace {
 
 using rgnf::bench::print_environment_note;
-using rgnf::bench::reexec_like_the_cli;
+using rgnf::cli::reexec_for_speed;
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -123,7 +123,7 @@ int run(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-  reexec_like_the_cli(argv);
+  reexec_for_speed(argv);
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

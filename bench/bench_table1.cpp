@@ -39,7 +39,7 @@
 namespace {
 
 using rgnf::bench::print_environment_note;
-using rgnf::bench::reexec_like_the_cli;
+using rgnf::cli::reexec_for_speed;
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -150,7 +150,7 @@ void flip_table(const std::vector<std::string>& meshes) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  reexec_like_the_cli(argv);
+  reexec_for_speed(argv);
   bool timings = true, flips = true;
   rgnf::Index filter_max_faces = 600000;
   std::vector<std::string> flip_meshes;
