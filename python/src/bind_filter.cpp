@@ -61,14 +61,9 @@ py::object filter_mesh_py(const py::object& V, const py::object& F, double sigma
                           bool return_normals, py::object progress) {
   const MeshArrays mesh = mesh_arrays(V, F, "filter_mesh");
   const FilterParams fparams = filter_params(sigma_s, sigma_s_abs, sigma_r, iterations, backend, threads);
-  ReconstructParams rparams;
-  rparams.lambda = lambda;
+  ReconstructParams rparams = reconstruct_params(lambda, target, solver, ordering, smooth_term);
   rparams.update = parse_update_method(update);
-  rparams.target = parse_target_mode(target);
-  rparams.smooth_term = parse_smooth_term(smooth_term);
   rparams.sun_iterations = sun_iterations;
-  rparams.solver = parse_spd_backend(solver);
-  rparams.ordering = parse_spd_ordering(ordering);
   rparams.validate();
   ProgressBridge bridge(std::move(progress));
   auto [positions, normals] = without_gil(bridge, [&] {

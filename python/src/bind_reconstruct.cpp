@@ -36,14 +36,7 @@ std::unique_ptr<Reconstructor> make(const py::object& V, const py::object& F, do
                                     const std::string& ordering, const std::string& smooth_term,
                                     const py::object& fixed_vertices, int threads, py::object progress) {
   const MeshArrays mesh = mesh_arrays(V, F, "PoissonReconstructor");
-  ReconstructParams params;
-  params.update = UpdateMethod::kPoisson;
-  params.lambda = lambda;
-  params.target = parse_target_mode(target);
-  params.smooth_term = parse_smooth_term(smooth_term);
-  params.solver = parse_spd_backend(solver);
-  params.ordering = parse_spd_ordering(ordering);
-  params.validate();
+  const ReconstructParams params = reconstruct_params(lambda, target, solver, ordering, smooth_term);
   if (threads < 0) throw InvalidInputError("PoissonReconstructor: threads must be >= 0, got " + std::to_string(threads));
   std::vector<Index> fixed;
   if (!fixed_vertices.is_none()) {
