@@ -186,11 +186,16 @@ std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMa
       sample.clear();
       const Index stride = std::max<Index>(1, size / kSample);
       for (Index k = p.begin; k < p.end; k += stride) sample.push_back({proj[nodes[k].id], nodes[k].id});
-      std::sort(sample.begin(), sample.end());
       Key t[kThresholds];
-      for (int j = 0; j < nthr; ++j) {
-        const double q = nthr == 1 ? 0.5 : kQuantileLo + (kQuantileHi - kQuantileLo) * j / (nthr - 1);
-        t[j] = sample[std::min(sample.size() - 1, static_cast<size_t>(q * static_cast<double>(sample.size())))];
+      auto quantile = [&](double q) { return std::min(sample.size() - 1, static_cast<size_t>(q * static_cast<double>(sample.size()))); };
+      if (nthr == 1) {
+        // The median alone: selection, not a sort (small parts sample all their vertices). Keys
+        // are a total order, so this is the element the sort would put there.
+        std::nth_element(sample.begin(), sample.begin() + quantile(0.5), sample.end());
+        t[0] = sample[quantile(0.5)];
+      } else {
+        std::sort(sample.begin(), sample.end());
+        for (int j = 0; j < nthr; ++j) t[j] = sample[quantile(kQuantileLo + (kQuantileHi - kQuantileLo) * j / (nthr - 1))];
       }
       Index sizes[kThresholds] = {}, counts[kThresholds][2] = {};
       for (Index k = p.begin; k < p.end; ++k) {
