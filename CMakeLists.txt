@@ -31,6 +31,8 @@ find_package(Threads REQUIRED)
 if(RGNF_WITH_CHOLMOD)
   find_package(CHOLMOD REQUIRED)
 endif()
+# The top separators of the default "nested" ordering; without METIS that ordering is geometric.
+find_package(METIS)
 
 add_subdirectory(src)
 add_subdirectory(apps/rgnf)

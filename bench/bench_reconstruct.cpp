@@ -2,7 +2,7 @@
 // and solve, for one mesh, several solver settings. Prints one markdown row per setting.
 //
 //   bench_reconstruct [MESH] [--subdivide K] [--lambda L] [--backend auto|cholmod|eigen]
-//                     [--ordering geometric|auto|amd|metis] [--solves N]
+//                     [--ordering nested|geometric|auto|amd|metis] [--solves N]
 //
 // MESH: a file (when mesh I/O is built in), or icosphere:S, cube:N, torus:N (procedural);
 // default icosphere:7. --subdivide applies K midpoint subdivisions first.
@@ -68,7 +68,7 @@ int run(int argc, char** argv) {
   std::string spec = "icosphere:7";
   int subdivide = 0, solves = 3;
   double lambda = 0.5;
-  std::string backend = "auto", ordering = "geometric";
+  std::string backend = "auto", ordering = "nested";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
@@ -80,7 +80,7 @@ int run(int argc, char** argv) {
     else if (a == "-h" || a == "--help" || a.rfind("--", 0) == 0) {
       std::fprintf(a.rfind("--", 0) == 0 && a != "--help" ? stderr : stdout,
                    "usage: bench_reconstruct [MESH|icosphere:S|cube:N|torus:N] [--subdivide K] [--lambda L]\n"
-                   "                         [--backend auto|cholmod|eigen] [--ordering geometric|auto|amd|metis] [--solves N]\n");
+                   "                         [--backend auto|cholmod|eigen] [--ordering nested|geometric|auto|amd|metis] [--solves N]\n");
       return a == "-h" || a == "--help" ? 0 : 2;
     } else spec = a;
   }

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libsuitesparse-dev libopenblas-dev libtbb-dev libhwy-dev
+  libeigen3-dev libsuitesparse-dev libmetis-dev libopenblas-dev libtbb-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev libnanoflann-dev libtinyobjloader-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev

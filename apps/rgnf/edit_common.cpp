@@ -58,8 +58,8 @@ void add_reconstruct_flags(CLI::App& app, ReconstructFlags& r) {
   app.add_option("--solver", r.solver, "sparse Cholesky: auto, cholmod or eigen")
       ->check(CLI::IsMember({"auto", "cholmod", "eigen"}))
       ->capture_default_str();
-  app.add_option("--ordering", r.ordering, "fill-reducing ordering: geometric, auto, amd or metis (CHOLMOD)")
-      ->check(CLI::IsMember({"geometric", "auto", "amd", "metis"}))
+  app.add_option("--ordering", r.ordering, "fill-reducing ordering: nested, geometric, auto, amd or metis (CHOLMOD)")
+      ->check(CLI::IsMember({"nested", "geometric", "auto", "amd", "metis"}))
       ->capture_default_str();
 }
 

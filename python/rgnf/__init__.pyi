@@ -22,7 +22,7 @@ FilterBackend = Literal["auto", "cluster", "lattice", "exact"]
 UpdateMethod = Literal["poisson", "sun"]
 TargetMode = Literal["project", "rotate"]
 SpdBackend = Literal["auto", "cholmod", "eigen"]
-SpdOrdering = Literal["geometric", "auto", "amd", "metis"]
+SpdOrdering = Literal["nested", "geometric", "auto", "amd", "metis"]
 SmoothTerm = Literal["residual", "paper"]
 MeshFormat = Literal["obj", "ply", "off", "stl"]
 SmoothMethod = Literal["laplacian", "taubin", "bilateral", "bilateral-normal", "gaussian-normal", "l0"]
@@ -156,7 +156,7 @@ def filter_mesh(
     target: TargetMode = "project",
     sun_iterations: int = 20,
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     return_normals: Literal[False] = False,
     progress: Progress = None,
@@ -177,7 +177,7 @@ def filter_mesh(
     target: TargetMode = "project",
     sun_iterations: int = 20,
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     return_normals: Literal[True] = ...,
     progress: Progress = None,
@@ -197,7 +197,7 @@ def filter_mesh(
     target: TargetMode = "project",
     sun_iterations: int = 20,
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     return_normals: bool = False,
     progress: Progress = None,
@@ -217,7 +217,7 @@ class PoissonReconstructor:
         *,
         target: TargetMode = "project",
         solver: SpdBackend = "auto",
-        ordering: SpdOrdering = "geometric",
+        ordering: SpdOrdering = "nested",
         smooth_term: SmoothTerm = "residual",
         fixed_vertices: Optional[Sequence[int]] = None,
         threads: int = 0,
@@ -303,7 +303,7 @@ def texture_edit(
     lambda_: float = 0.5,
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     return_normals: Literal[False] = False,
     progress: Progress = None,
@@ -323,7 +323,7 @@ def texture_edit(
     lambda_: float = 0.5,
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     return_normals: Literal[False] = False,
     progress: Progress = None,
@@ -342,7 +342,7 @@ def texture_edit(
     lambda_: float = 0.5,
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     return_normals: bool = False,
     progress: Progress = None,
@@ -376,7 +376,7 @@ class RoiEditor:
         lambda_: float = 0.5,
         target: TargetMode = "project",
         solver: SpdBackend = "auto",
-        ordering: SpdOrdering = "geometric",
+        ordering: SpdOrdering = "nested",
         smooth_term: SmoothTerm = "residual",
         threads: int = 0,
         progress: Progress = None,
@@ -415,7 +415,7 @@ def decompose(
     lambda_: float = 0.5,
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     progress: Progress = None,
 ) -> dict[str, Any]:
@@ -454,7 +454,7 @@ def peel(
     lambda_: float = 0.5,
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     laplacian_iterations: int = 40,
     laplacian_step: float = 0.5,
@@ -476,7 +476,7 @@ def extract_coating(
     lambda_: float = 0.5,
     target: TargetMode = "project",
     solver: SpdBackend = "auto",
-    ordering: SpdOrdering = "geometric",
+    ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
     laplacian_iterations: int = 40,
     laplacian_step: float = 0.5,

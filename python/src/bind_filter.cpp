@@ -125,7 +125,7 @@ return_normals. Filter keywords as rolling_guidance_filter; vertex update keywor
 lambda_: weight of the smoothness term of Eq. 2 (0 = plain Poisson).
 update: "poisson" (Eq. 2) or "sun" (Sun et al. 2007). target: "project" or "rotate" (the paper).
 sun_iterations: iterations of update="sun". solver: "auto", "cholmod" or "eigen".
-ordering: "geometric", "auto", "amd" or "metis".
+ordering: "nested", "geometric", "auto", "amd" or "metis".
 smooth_term: what E_smooth compares: "residual" (the misfit to the targets: keeps sharp edges) or
 "paper" (the gradients themselves, as printed).
 threads bounds every stage here. progress receives the stages "assemble", "analyse",

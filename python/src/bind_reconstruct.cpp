@@ -123,7 +123,7 @@ threads are serialised; the GIL is released during the factorisation and the sol
            R"doc(Builds and factorises the system for the reference mesh V (#V, 3), F (#F, 3).
 
 lambda_: weight of the smoothness term (0 = plain Poisson). target: "project" or "rotate".
-solver: "auto", "cholmod" or "eigen". ordering: "geometric", "auto", "amd" or "metis".
+solver: "auto", "cholmod" or "eigen". ordering: "nested", "geometric", "auto", "amd" or "metis".
 smooth_term: "residual" (E_smooth on the misfit to the targets) or "paper" (on the gradients).
 fixed_vertices: vertex indices held in place by every solve (ROI editing), or None.
 threads: worker threads for assembly and solves, 0 = all cores.

@@ -80,7 +80,7 @@ def test_reconstructor_with_unfiltered_normals_returns_the_input(bunny):
     # λ = 0 and targets equal to the current normals: the reference minimises E_Poisson (it is 0 there).
     assert np.abs(V2 - V).max() < 1e-9 * scale
     assert recon.info["unknowns"] == len(V) - 1 and recon.info["components"] == 1
-    assert recon.params == {"lambda_": 0.0, "target": "project", "solver": "auto", "ordering": "geometric",
+    assert recon.params == {"lambda_": 0.0, "target": "project", "solver": "auto", "ordering": "nested",
                             "smooth_term": "residual"}
     # λ > 0 with the default residual E_smooth: own normals fit together, so the input comes back.
     V3 = rgnf.PoissonReconstructor(V, F).solve(rgnf.face_normals(V, F))

@@ -13,6 +13,7 @@
 
 #include <Eigen/SparseCholesky>
 
+#include "detail/memory.h"
 #include "rgnf/errors.h"
 
 #ifdef RGNF_WITH_CHOLMOD
@@ -46,16 +47,18 @@ std::string_view to_string(SpdOrdering ordering) {
     case SpdOrdering::kAmd: return "amd";
     case SpdOrdering::kMetis: return "metis";
     case SpdOrdering::kGeometric: return "geometric";
+    case SpdOrdering::kNested: return "nested";
   }
   return "?";
 }
 
 SpdOrdering parse_spd_ordering(std::string_view name) {
-  for (SpdOrdering o : {SpdOrdering::kAuto, SpdOrdering::kAmd, SpdOrdering::kMetis, SpdOrdering::kGeometric}) {
+  for (SpdOrdering o :
+       {SpdOrdering::kAuto, SpdOrdering::kAmd, SpdOrdering::kMetis, SpdOrdering::kGeometric, SpdOrdering::kNested}) {
     if (name == to_string(o)) return o;
   }
   throw InvalidInputError("parse_spd_ordering: unknown ordering '" + std::string(name) +
-                          "' (expected auto, amd, metis or geometric)");
+                          "' (expected auto, amd, metis, geometric or nested)");
 }
 
 std::string_view to_string(SolverStatus status) {
@@ -94,32 +97,52 @@ BlasInfo blas_info() {
 namespace {
 
 // CHOLMOD's supernodal kernels spend little time in BLAS on these matrices (dgemm was 5% of a
-// 700k-vertex factorisation), and OpenBLAS's threads busy-wait for each other: on this 2-vCPU VM
-// a factorisation took 13 s with 2 BLAS threads under load and 1.8 s with one. So BLAS runs on one
-// thread inside factorise/solve, unless the user chose OPENBLAS_NUM_THREADS; the previous count is
-// restored afterwards (numpy in the same process shares the library).
-class OneBlasThread {
+// 700k-vertex factorisation), and both OpenBLAS's threads and the OpenMP team CHOLMOD starts for
+// its scatter loops (libgomp, a fixed num_threads(4) in the library) busy-wait for each other: on
+// this 2-vCPU VM a factorisation took 13 s with 2 BLAS threads under load and 1.8 s with one; at
+// 401k unknowns under load, 2.5 s with CHOLMOD's OpenMP team, 1.7 s without it and 13-95 s with
+// OMP_THREAD_LIMIT=2. So inside factorise/solve BLAS runs on one thread, unless the user chose
+// OPENBLAS_NUM_THREADS, and OpenMP regions are inactive (max active levels 0: every team has one
+// thread), unless the user chose OMP_THREAD_LIMIT. Both settings are process-wide and restored
+// afterwards (numpy or other OpenMP code in the same process share the libraries).
+class SingleThreadedKernels {
  public:
-  OneBlasThread() {
+  SingleThreadedKernels() {
     std::lock_guard<std::mutex> lock(mutex());
-    if (depth()++ > 0 || std::getenv("OPENBLAS_NUM_THREADS") != nullptr) return;
-    using GetFn = int (*)();
-    auto get = reinterpret_cast<GetFn>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-    set_ = reinterpret_cast<SetFn>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    if (get == nullptr || set_ == nullptr) return;
-    saved_ = get();
-    if (saved_ > 1) set_(1);
-    else set_ = nullptr;
+    if (depth()++ > 0) return;
+    if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr) {
+      auto get = reinterpret_cast<GetFn>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+      auto set = reinterpret_cast<SetFn>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+      if (get != nullptr && set != nullptr && (blas_saved_ = get()) > 1) {
+        blas_set_ = set;
+        set(1);
+      }
+    }
+    if (std::getenv("OMP_THREAD_LIMIT") == nullptr) {
+      // libgomp comes with CHOLMOD, maybe loaded with local scope (a Python extension): look it up.
+      void* gomp = ::dlopen("libgomp.so.1", RTLD_LAZY | RTLD_NOLOAD);
+      if (gomp != nullptr) {
+        auto get = reinterpret_cast<GetFn>(::dlsym(gomp, "omp_get_max_active_levels"));
+        auto set = reinterpret_cast<SetFn>(::dlsym(gomp, "omp_set_max_active_levels"));
+        if (get != nullptr && set != nullptr && (omp_saved_ = get()) > 0) {
+          omp_set_ = set;
+          set(0);
+        }
+        ::dlclose(gomp);  // only drops the reference NOLOAD took; the library stays
+      }
+    }
   }
-  ~OneBlasThread() {
+  ~SingleThreadedKernels() {
     std::lock_guard<std::mutex> lock(mutex());
     --depth();
-    if (set_ != nullptr) set_(saved_);
+    if (blas_set_ != nullptr) blas_set_(blas_saved_);
+    if (omp_set_ != nullptr) omp_set_(omp_saved_);
   }
-  OneBlasThread(const OneBlasThread&) = delete;
-  OneBlasThread& operator=(const OneBlasThread&) = delete;
+  SingleThreadedKernels(const SingleThreadedKernels&) = delete;
+  SingleThreadedKernels& operator=(const SingleThreadedKernels&) = delete;
 
  private:
+  using GetFn = int (*)();
   using SetFn = void (*)(int);
   static std::mutex& mutex() {
     static std::mutex m;
@@ -129,8 +152,8 @@ class OneBlasThread {
     static int d = 0;
     return d;
   }
-  SetFn set_ = nullptr;
-  int saved_ = 0;
+  SetFn blas_set_ = nullptr, omp_set_ = nullptr;
+  int blas_saved_ = 0, omp_saved_ = 0;
 };
 
 }  // namespace
@@ -192,29 +215,27 @@ std::string check_matrix(const SparseMatrixd& A) {
 // filled; with 4 KiB pages the page faults cost as much as the arithmetic (measured: factorise
 // twice as fast with transparent huge pages). These wrappers keep glibc's malloc/free (so memory
 // from any allocator configuration is freed correctly) and only advise the kernel to back large
-// blocks with huge pages before their first touch. Process-wide, installed once.
-constexpr size_t kHugePageAdviceBytes = size_t{8} << 20;
-
-void advise_huge(void* p, size_t bytes) {
-  if (p == nullptr || bytes < kHugePageAdviceBytes) return;
-  constexpr uintptr_t kAlign = uintptr_t{2} << 20;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(p) + kAlign - 1) & ~(kAlign - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kAlign - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-}
+// blocks with huge pages before their first touch, and have the other CPU fault in the big ones
+// ahead of the writer (the factor is filled front to back; measured at 692k unknowns: the first
+// factorisation 1.3 s faster, as fast as refactorising into memory already mapped). Process-wide,
+// installed once.
 void* huge_malloc(size_t bytes) {
   void* p = std::malloc(bytes);
-  advise_huge(p, bytes);
+  detail::advise_huge_pages(p, bytes);
+  detail::prefault_in_background(p, bytes);
   return p;
 }
 void* huge_calloc(size_t count, size_t size) {
   void* p = std::calloc(count, size);  // large blocks come zeroed from mmap, untouched
-  if (size != 0 && count <= SIZE_MAX / size) advise_huge(p, count * size);
+  if (size != 0 && count <= SIZE_MAX / size) {
+    detail::advise_huge_pages(p, count * size);
+    detail::prefault_in_background(p, count * size);
+  }
   return p;
 }
 void* huge_realloc(void* old, size_t bytes) {
   void* p = std::realloc(old, bytes);
-  advise_huge(p, bytes);
+  detail::advise_huge_pages(p, bytes);
   return p;
 }
 void install_cholmod_allocator() {
@@ -267,6 +288,7 @@ struct SpdSolver::Impl {
         common.method[0].ordering = CHOLMOD_METIS;
         break;
       case SpdOrdering::kGeometric:
+      case SpdOrdering::kNested:
         common.nmethods = 1;
         common.method[0].ordering = CHOLMOD_GIVEN;
         break;
@@ -365,7 +387,8 @@ SolverStatus SpdSolver::analyse_pattern(const SparseMatrixd& A, const std::vecto
 #ifdef RGNF_WITH_CHOLMOD
     s.free_factor();
     cholmod_sparse view = Impl::view(A);
-    if (s.ordering == SpdOrdering::kGeometric) {
+    const bool given = s.ordering == SpdOrdering::kGeometric || s.ordering == SpdOrdering::kNested;
+    if (given) {
       if (static_cast<Index>(perm.size()) != A.rows()) {
         s.fail(SolverStatus::kInvalidInput, "analyse_pattern: the given permutation has " + std::to_string(perm.size()) +
                                                 " entries for " + std::to_string(A.rows()) + " rows");
@@ -383,7 +406,7 @@ SolverStatus SpdSolver::analyse_pattern(const SparseMatrixd& A, const std::vecto
     }
     switch (s.factor->ordering) {
       case CHOLMOD_NATURAL: s.info.ordering = "natural"; break;
-      case CHOLMOD_GIVEN: s.info.ordering = "geometric"; break;
+      case CHOLMOD_GIVEN: s.info.ordering = to_string(s.ordering); break;
       case CHOLMOD_AMD: s.info.ordering = "amd"; break;
       case CHOLMOD_METIS: s.info.ordering = "metis"; break;
       case CHOLMOD_NESDIS: s.info.ordering = "nesdis"; break;
@@ -433,7 +456,7 @@ SolverStatus SpdSolver::factorise(const SparseMatrixd& A) {
   } else {
 #ifdef RGNF_WITH_CHOLMOD
     cholmod_sparse view = Impl::view(A);
-    const OneBlasThread one_blas_thread;
+    const SingleThreadedKernels single_threaded;
     const int ok = cholmod_factorize(&view, s.factor, &s.common);
     if (!ok || s.common.status < CHOLMOD_OK) {
       s.fail(s.common.status == CHOLMOD_OUT_OF_MEMORY ? SolverStatus::kOutOfMemory : SolverStatus::kNumericalIssue,
@@ -484,7 +507,7 @@ Eigen::MatrixXd SpdSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& B) con
   b.z = nullptr;
   b.xtype = CHOLMOD_REAL;
   b.dtype = CHOLMOD_DOUBLE;
-  const OneBlasThread one_blas_thread;
+  const SingleThreadedKernels single_threaded;
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, s.factor, &b, &s.common);
   if (x == nullptr) {
     throw SolverError("SpdSolver::solve: cholmod_solve failed (CHOLMOD status " + std::to_string(s.common.status) + ")");

@@ -524,12 +524,14 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
   }
   detail::report_progress(progress, 0.1, "analyse");
   std::vector<int> perm;
-  if (solver.info().backend == SpdBackend::kCholmod && params.ordering == SpdOrdering::kGeometric) {
+  const bool given = params.ordering == SpdOrdering::kGeometric || params.ordering == SpdOrdering::kNested;
+  if (solver.info().backend == SpdBackend::kCholmod && given) {
     RowMatrixX3d points(unknowns, 3);
     for (Index v = 0; v < nv; ++v)
       if (var[v] >= 0) points.row(var[v]) = V.row(v);
     const auto t_order = Clock::now();
-    perm = geometric_nested_dissection(A, points);
+    perm = params.ordering == SpdOrdering::kNested ? hybrid_nested_dissection(A, points)
+                                                   : geometric_nested_dissection(A, points);
     info.ordering_s = seconds_since(t_order);
   }
   if (solver.analyse_pattern(A, perm) != SolverStatus::kNotComputed) solver.throw_if_failed("PoissonReconstructor (analyse)");

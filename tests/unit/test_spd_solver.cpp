@@ -3,8 +3,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "rgnf/errors.h"
+#include "rgnf/io/mesh_io.h"
 #include "rgnf/linalg/spd_solver.h"
 #include "rgnf/random.h"
 #include "support/test_support.h"
@@ -192,6 +194,85 @@ TEST(GeometricNestedDissection, IsAPermutationAndCutsFill) {
   ASSERT_EQ(natural.factorise(A), SolverStatus::kSuccess);
   EXPECT_LT(nd.info().flops, 0.5 * natural.info().flops);
   EXPECT_THROW(geometric_nested_dissection(A, grid_points(n - 1)), InvalidInputError);
+}
+
+/// Lower-triangle pattern (values: a Laplacian plus I) coupling the vertices of each face: a surface
+/// mesh's system like the vertex update's.
+SparseMatrixd face_coupling(const RowMatrixX3i& F, Index nv) {
+  std::vector<Eigen::Triplet<double, int>> t;
+  for (Index v = 0; v < nv; ++v) t.emplace_back(v, v, 7.0);
+  for (Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      t.emplace_back(std::max(a, b), std::min(a, b), -0.5);
+    }
+  SparseMatrixd A(nv, nv);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  return A;
+}
+
+double flops_of(const SparseMatrixd& A, const std::vector<int>& perm) {
+  SpdSolver s(SpdBackend::kCholmod, SpdOrdering::kNested);
+  EXPECT_EQ(s.analyse_pattern(A, perm), SolverStatus::kNotComputed);
+  return s.info().flops;
+}
+
+TEST(HybridNestedDissection, BeatsGeometricDissectionOnASurface) {
+  if (!SpdSolver::cholmod_available()) GTEST_SKIP() << "fill is measured with CHOLMOD";
+  const TriMesh mesh = read_mesh(test::shared_mesh("armadillo_43k.obj"));
+  const SparseMatrixd A = face_coupling(mesh.F, mesh.V.rows());
+  const std::vector<int> perm = hybrid_nested_dissection(A, mesh.V, 4000);
+  std::vector<int> sorted = perm, identity(perm.size());
+  std::sort(sorted.begin(), sorted.end());
+  std::iota(identity.begin(), identity.end(), 0);
+  ASSERT_EQ(sorted, identity);
+  const double nested = flops_of(A, perm), geometric = flops_of(A, geometric_nested_dissection(A, mesh.V));
+  RecordProperty("flops_nested", std::to_string(nested));
+  RecordProperty("flops_geometric", std::to_string(geometric));
+  EXPECT_LT(nested, 0.9 * geometric);
+  // The concurrent halves write disjoint ranges: any thread count gives the same order.
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    EXPECT_EQ(hybrid_nested_dissection(A, mesh.V, 4000), perm);
+  }
+  // Parts below the threshold are geometric dissection's.
+  EXPECT_EQ(hybrid_nested_dissection(A, mesh.V, A.rows() + 1), geometric_nested_dissection(A, mesh.V));
+  EXPECT_THROW(hybrid_nested_dissection(A, mesh.V.topRows(10), 4000), InvalidInputError);
+}
+
+TEST(HybridNestedDissection, HandlesGraphsWithoutEdgesAndManyPieces) {
+  // Only diagonal entries: nothing to separate.
+  SparseMatrixd D(5000, 5000);
+  D.setIdentity();
+  D.makeCompressed();
+  RowMatrixX3d P = RowMatrixX3d::Random(5000, 3);
+  std::vector<int> perm = hybrid_nested_dissection(D, P, 100);
+  std::sort(perm.begin(), perm.end());
+  for (int i = 0; i < 5000; ++i) ASSERT_EQ(perm[i], i);
+  // Two disjoint grids side by side.
+  const int n = 50;
+  const SparseMatrixd G = grid_laplacian(n, 0.1, true);
+  SparseMatrixd A(2 * n * n, 2 * n * n);
+  std::vector<Eigen::Triplet<double, int>> t;
+  for (int c = 0; c < G.outerSize(); ++c)
+    for (SparseMatrixd::InnerIterator it(G, c); it; ++it) {
+      t.emplace_back(it.row(), it.col(), it.value());
+      t.emplace_back(it.row() + n * n, it.col() + n * n, it.value());
+    }
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  RowMatrixX3d Q(2 * n * n, 3);
+  Q << grid_points(n), grid_points(n).rowwise() + Eigen::RowVector3d(100.0, 0.0, 0.0);
+  perm = hybrid_nested_dissection(A, Q, 200);
+  std::vector<int> sorted = perm;
+  std::sort(sorted.begin(), sorted.end());
+  for (int i = 0; i < 2 * n * n; ++i) ASSERT_EQ(sorted[i], i);
+  if (SpdSolver::cholmod_available()) {
+    std::vector<int> identity(perm.size());
+    std::iota(identity.begin(), identity.end(), 0);
+    EXPECT_LT(flops_of(A, perm), 0.5 * flops_of(A, identity));
+  }
 }
 
 TEST(BlasInfo, NamesTheLoadedLibrary) {

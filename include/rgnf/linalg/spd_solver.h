@@ -37,11 +37,14 @@ enum class SpdOrdering {
   kAuto,   ///< CHOLMOD's default: AMD, and METIS too when AMD's fill is high; the better one wins
   kAmd,    ///< approximate minimum degree
   kMetis,  ///< METIS nested dissection
-  /// The caller's permutation passed to analyse_pattern, normally geometric_nested_dissection's
-  /// (the solver has no coordinates of its own); the default of PoissonReconstructor.
+  /// The caller's permutation passed to analyse_pattern, geometric_nested_dissection's (the solver
+  /// has no coordinates of its own).
   kGeometric,
+  /// The caller's permutation passed to analyse_pattern, hybrid_nested_dissection's; the default
+  /// of PoissonReconstructor.
+  kNested,
 };
-/// "auto", "amd", "metis", "geometric".
+/// "auto", "amd", "metis", "geometric", "nested".
 std::string_view to_string(SpdOrdering ordering);
 /// Parses those names. \throw InvalidInputError
 SpdOrdering parse_spd_ordering(std::string_view name);
@@ -83,6 +86,17 @@ std::string outdated_openblas_coretype();
 /// \throw InvalidInputError when points has not A.rows() rows.
 std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMatrixX3d& points, Index leaf_size = 32);
 
+/// Nested dissection ordering for the same matrices: METIS vertex separators (graph-based, so they
+/// follow the surface's thinnest cuts rather than planes) for parts of at least `metis_min_part`
+/// unknowns, geometric_nested_dissection inside the smaller parts, the two halves of each cut
+/// ordered concurrently. On the vertex update's matrices (armadillo x16, 692k unknowns; dragon x4,
+/// 401k) 0.62-0.63 of geometric dissection's flops for about 1 s more CPU time at 692k; METIS all
+/// the way down saves more flops but orders for longer than the factorisation it saves. Without METIS at build time it is geometric_nested_dissection.
+/// Deterministic for any thread count. \return perm with perm[k] = the unknown eliminated k-th.
+/// \throw InvalidInputError when points has not A.rows() rows.
+std::vector<int> hybrid_nested_dissection(const SparseMatrixd& A, const RowMatrixX3d& points,
+                                          Index metis_min_part = 80000);
+
 /// What the last factorisation looked like.
 struct SpdSolverInfo {
   SpdBackend backend = SpdBackend::kAuto;  ///< the backend that ran (kAuto resolved)
@@ -115,7 +129,8 @@ class SpdSolver {
   /// Ordering and symbolic factorisation for A's pattern. O(nnz) to O(nnz log n) plus ordering time.
   SolverStatus analyse_pattern(const SparseMatrixd& A);
   /// The same with a fill-reducing permutation (perm[k] = the row eliminated k-th), used when the
-  /// solver was made with SpdOrdering::kGeometric; the Eigen backend ignores it and uses AMD.
+  /// solver was made with SpdOrdering::kGeometric or kNested; the Eigen backend ignores it and uses
+  /// AMD.
   SolverStatus analyse_pattern(const SparseMatrixd& A, const std::vector<int>& perm);
   /// Numeric factorisation. A must have the pattern given to analyse_pattern (checked by size and
   /// number of entries: kNotComputed otherwise).

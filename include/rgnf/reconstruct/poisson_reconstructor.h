@@ -93,10 +93,11 @@ struct ReconstructParams {
   SmoothTerm smooth_term = SmoothTerm::kResidual;
   int sun_iterations = 20;                ///< iterations of the Sun et al. update (--sun-iterations, sun_iterations)
   SpdBackend solver = SpdBackend::kAuto;  ///< sparse Cholesky backend (--solver, solver)
-  /// Fill-reducing ordering for CHOLMOD (--ordering, ordering): geometric nested dissection from
-  /// the reference positions (default: about 1.2× METIS's flops at a tenth of its ordering time),
-  /// or CHOLMOD's auto/amd/metis. The Eigen fallback always uses AMD.
-  SpdOrdering ordering = SpdOrdering::kGeometric;
+  /// Fill-reducing ordering for CHOLMOD (--ordering, ordering): nested dissection with METIS
+  /// separators for big parts and geometric cuts below (default; hybrid_nested_dissection), purely
+  /// geometric nested dissection from the reference positions, or CHOLMOD's auto/amd/metis. The
+  /// Eigen fallback always uses AMD.
+  SpdOrdering ordering = SpdOrdering::kNested;
 
   /// \throw InvalidInputError for λ < 0 or non-finite, sun_iterations < 1.
   void validate() const;
