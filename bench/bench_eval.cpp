@@ -91,8 +91,16 @@ nlohmann::json report_json(const CompareReport& r) {
           {"dihedral_error_mean_deg", num(r.dihedral_error_mean_deg)}};
 }
 
-// The grids: a handful of settings per method around its paper's defaults, the same kind of budget
-// for all (docs/evaluation.md, "Parameter search").
+// The rgnf grid: --sweep runs it on seed 2 to choose each case's suggested sigma_s / sigma_r, and
+// the benchmark's "rgnf (tuned)" row runs it on the case itself. sigma_s is in units of the case's
+// edge length at the default resolution. sigma_r goes past the paper's range (0.1 to 0.6) to 1 and
+// 2: sigma_r -> infinity is a Gaussian of the normals, which is the right answer on gently curved
+// shapes (unit normals differ by at most 2, so sigma_r = 2 still weighs a 90 degree edge 0.78).
+const std::vector<double> kSweepSigmaS = {2, 2.5, 3, 3.5, 4, 5, 6, 8, 12, 16, 24};
+const std::vector<double> kSweepSigmaR = {0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 1, 2};
+
+// The baselines' grids: settings around each method's paper defaults, widened wherever a case's
+// best setting sat on an end of the grid (docs/evaluation.md, "Parameter search").
 std::map<std::string, std::vector<Setting>> grids(const SynthResult& c, bool quick) {
   std::map<std::string, std::vector<Setting>> g;
   auto timed = [](auto fn) {
@@ -103,38 +111,38 @@ std::map<std::string, std::vector<Setting>> grids(const SynthResult& c, bool qui
       return V;
     };
   };
-  const std::vector<int> lap_its = quick ? std::vector<int>{2, 8} : std::vector<int>{1, 2, 4, 8, 16, 32, 64};
+  const std::vector<int> lap_its = quick ? std::vector<int>{2, 8} : std::vector<int>{1, 2, 4, 8, 16, 32, 64, 128, 256};
   for (const int it : lap_its) {
     g["laplacian"].push_back({"lambda 0.5, " + std::to_string(it) + " it", {{"lambda", 0.5}, {"iterations", it}},
                               timed([it](const TriMesh& m) { return laplacian_smooth(m, {0.5, it}); })});
   }
-  const std::vector<int> tau_its = quick ? std::vector<int>{5, 20} : std::vector<int>{2, 5, 10, 20, 50, 100, 200};
+  const std::vector<int> tau_its = quick ? std::vector<int>{5, 20} : std::vector<int>{1, 2, 5, 10, 20, 50, 100, 200, 500};
   for (const int it : tau_its) {
     g["taubin"].push_back({"lambda 0.5, kPB 0.1, " + std::to_string(it) + " it",
                            {{"lambda", 0.5}, {"kpb", 0.1}, {"iterations", it}},
                            timed([it](const TriMesh& m) { return taubin_smooth(m, {0.5, 0.1, it}); })});
   }
-  for (const double sc : quick ? std::vector<double>{1, 3} : std::vector<double>{1, 2, 3}) {
-    for (const int it : quick ? std::vector<int>{5} : std::vector<int>{3, 10, 30}) {
+  for (const double sc : quick ? std::vector<double>{1, 3} : std::vector<double>{0.5, 1, 2, 3}) {
+    for (const int it : quick ? std::vector<int>{5} : std::vector<int>{3, 10, 30, 100}) {
       g["bilateral"].push_back({"sigma_c " + fmt("%g", sc) + " le, sigma_s auto, " + std::to_string(it) + " it",
                                 {{"sigma_c", sc}, {"sigma_s", 0.0}, {"iterations", it}},
                                 timed([sc, it](const TriMesh& m) { return bilateral_mesh_denoise(m, {sc, 0.0, it}); })});
     }
   }
-  for (const double ss : quick ? std::vector<double>{0.35, 0.7} : std::vector<double>{0.35, 0.5, 0.7}) {
-    for (const int it : quick ? std::vector<int>{20} : std::vector<int>{10, 30, 100}) {
+  for (const double ss : quick ? std::vector<double>{0.35, 0.7} : std::vector<double>{0.25, 0.35, 0.5, 0.7, 1.0}) {
+    for (const int it : quick ? std::vector<int>{20} : std::vector<int>{10, 30, 100, 300}) {
       g["bilateral-normal"].push_back(
           {"sigma_c 1 le, sigma_s " + fmt("%g", ss) + ", " + std::to_string(it) + " normal it, 20 vertex it",
            {{"sigma_c", 1.0}, {"sigma_s", ss}, {"normal_iterations", it}, {"vertex_iterations", 20}},
            timed([ss, it](const TriMesh& m) { return bilateral_normal_smooth(m, {1.0, ss, it, 20}); })});
     }
   }
-  for (const double s : quick ? std::vector<double>{2, 4} : std::vector<double>{1, 2, 3, 4, 6, 8}) {
+  for (const double s : quick ? std::vector<double>{2, 4} : std::vector<double>{0.5, 1, 2, 2.5, 3, 3.5, 4, 5, 6, 8, 12, 16, 24}) {
     g["gaussian-normal"].push_back({"sigma_s " + fmt("%g", s) + " le, Poisson lambda 0.5",
                                     {{"sigma_s", s}, {"lambda", 0.5}},
                                     timed([s](const TriMesh& m) { return gaussian_normal_smooth(m, {s, 0.5}); })});
   }
-  for (const double l : quick ? std::vector<double>{0.2} : std::vector<double>{0.02, 0.06, 0.2, 0.6, 2.0, 6.0}) {
+  for (const double l : quick ? std::vector<double>{0.2} : std::vector<double>{0.02, 0.06, 0.2, 0.6, 2.0, 6.0, 20.0, 60.0}) {
     g["l0"].push_back({"lambda " + fmt("%g", l) + " le^2 gamma", {{"lambda", l}},
                        timed([l](const TriMesh& m) {
                          L0Params p;
@@ -181,9 +189,12 @@ struct Options {
   int tile_w = 288, tile_h = 216;
 };
 
-// --sweep: how the cases' suggested sigma_s / sigma_r were chosen. The same rgnf pipeline over a
-// grid, on the cases generated with seed 2 (the benchmark itself uses seed 1, so the suggestion is
-// not fitted to the benchmark's own texture). Prints mean normal error against the ground truth.
+// --sweep: how the cases' suggested sigma_s / sigma_r were chosen. The same rgnf pipeline (the
+// filter at 5 iterations, then the default vertex update) over kSweepSigmaS x kSweepSigmaR, on the cases
+// generated with seed 2 (the benchmark itself uses seed 1, so the suggestion is not fitted to the
+// benchmark's own texture). Prints the mean normal error against the ground truth (face by face:
+// the cases share connectivity, so this is compare_meshes' normal_error_mean_deg without the
+// distance queries). sigma_s is in units of the case's edge length at the default resolution.
 int sweep(const std::vector<CaseSpec>& specs) {
   for (CaseSpec spec : specs) {
     spec.params.seed = 2;
@@ -193,20 +204,25 @@ int sweep(const std::vector<CaseSpec>& specs) {
     const SynthResult c = synthesize(spec.synth, spec.params, base ? &*base : nullptr);
     const double unit = c.sigma_s / info.sigma_s;  // mean edge lengths of the input per case unit
     const PoissonReconstructor recon(c.input, ReconstructParams{});
-    std::printf("%s (seed 2): sigma_s in units of the case's edge length at the default resolution\n", spec.id.c_str());
+    const RowMatrixX3d Ngt = face_normals(c.ground_truth);
+    auto error = [&](double s, double r, int iterations) {
+      FilterParams fp;
+      fp.sigma_s = s * unit;
+      fp.sigma_r = r;
+      fp.iterations = iterations;
+      const RowMatrixX3d V = recon.solve(rolling_guidance_filter(c.input, fp).normals);
+      return angles_deg(face_normals(TriMesh{V, c.input.F}), Ngt).mean();
+    };
+    std::printf("%s (seed 2): sigma_s in units of the case's edge length at the default resolution, 5 iterations\n",
+                spec.id.c_str());
     std::printf("  sigma_s \\ sigma_r");
-    const std::vector<double> rs = {0.1, 0.2, 0.3, 0.45, 0.6};  // the paper's range, 0.1 to 0.6
-    for (const double r : rs) std::printf("  %6.2f", r);
+    for (const double r : kSweepSigmaR) std::printf("  %6.2f", r);
     std::printf("\n");
     double best = std::numeric_limits<double>::infinity(), bs = 0, br = 0;
-    for (const double s : {2.0, 3.0, 4.0, 6.0, 8.0}) {
+    for (const double s : kSweepSigmaS) {
       std::printf("  %8.1f        ", s);
-      for (const double r : rs) {
-        FilterParams fp;
-        fp.sigma_s = s * unit;
-        fp.sigma_r = r;
-        const RowMatrixX3d V = recon.solve(rolling_guidance_filter(c.input, fp).normals);
-        const double e = compare_meshes({V, c.input.F}, c.ground_truth).normal_error_mean_deg;
+      for (const double r : kSweepSigmaR) {
+        const double e = error(s, r, 5);
         std::printf("  %6.2f", e);
         std::fflush(stdout);
         if (e < best) {
@@ -217,7 +233,10 @@ int sweep(const std::vector<CaseSpec>& specs) {
       }
       std::printf("\n");
     }
-    std::printf("  best: sigma_s %.1f sigma_r %.2f (%.2f deg)\n", bs, br, best);
+    std::printf("  best: sigma_s %.1f sigma_r %.2f (%.2f deg)", bs, br, best);
+    // For information only (the suggestion keeps the paper's 5 iterations): the best setting at
+    // other iteration counts.
+    std::printf("; at 3 / 8 iterations: %.2f / %.2f deg\n", error(bs, br, 3), error(bs, br, 8));
   }
   return 0;
 }
@@ -391,9 +410,9 @@ int main(int argc, char** argv) {
                 compare_meshes({V, c.input.F}, c.ground_truth), s, std::move(V)});
     };
     run_rgnf("rgnf (default)", c.sigma_s, c.sigma_r);
-    for (const double s : opt.quick ? std::vector<double>{4} : std::vector<double>{2, 4, 8})
-      for (const double r : opt.quick ? std::vector<double>{0.3} : std::vector<double>{0.15, 0.3, 0.6})
-        run_rgnf("rgnf (tuned)", s, r);
+    const double unit = c.sigma_s / info.sigma_s;  // mean edge lengths of the input per case unit
+    for (const double s : opt.quick ? std::vector<double>{4} : kSweepSigmaS)
+      for (const double r : opt.quick ? std::vector<double>{0.3} : kSweepSigmaR) run_rgnf("rgnf (tuned)", s * unit, r);
 
     // --- tables ---
     const Run& def = best.at("rgnf (default)");
