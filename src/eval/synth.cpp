@@ -17,23 +17,24 @@
 namespace rgnf {
 namespace {
 
-// The cases. σs/σr: the best of the rgnf pipeline over σs ∈ {2, 3, 4, 6, 8} × σr ∈ {0.1, 0.2, 0.3,
-// 0.45, 0.6} on the case generated with seed 2 (`bench_eval --sweep`; the benchmark itself runs
+// The cases. σs/σr: the best of the rgnf pipeline (5 iterations, default vertex update) over
+// σs ∈ {2, 2.5, 3, 3.5, 4, 5, 6, 8, 12, 16, 24} × σr ∈ {0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 1, 2} on the
+// case generated with seed 2 (`bench_eval --sweep`, docs/eval/sweep.txt; the benchmark itself runs
 // seed 1), see docs/evaluation.md.
 const std::vector<SynthCaseInfo>& case_table() {
   static const std::vector<SynthCaseInfo> cases = {
       {"sphere-bumps", "unit sphere with small round bumps (texture) all over", 5,
-       "icosphere subdivisions (20*4^R faces)", 8.0, 0.6, false, false, false},
+       "icosphere subdivisions (20*4^R faces)", 24.0, 2.0, false, false, false},
       {"sphere-two-scale", "sphere with a dozen large bumps (kept in the ground truth) and small bumps (texture)", 5,
-       "icosphere subdivisions (20*4^R faces)", 4.0, 0.45, false, true, false},
+       "icosphere subdivisions (20*4^R faces)", 3.5, 0.6, false, true, false},
       {"cube-bumps", "cube [-1,1]^3 with sharp edges and small bumps on its faces, away from the edges", 56,
-       "grid cells per cube edge (12*R^2 faces)", 8.0, 0.2, true, false, false},
+       "grid cells per cube edge (12*R^2 faces)", 24.0, 0.15, true, false, false},
       {"cube-engraved", "cube with seven-segment 'text' engraved into every face (grooves with steep walls)", 64,
-       "grid cells per cube edge (12*R^2 faces)", 8.0, 0.2, true, false, false},
+       "grid cells per cube edge (12*R^2 faces)", 24.0, 0.1, true, false, false},
       {"torus-ridges", "torus R = 1, r = 0.4 with 24 ridges around the tube", 192,
        "segments around the axis (R*R/3*2 faces)", 4.0, 0.3, false, false, false},
       {"mesh-bumps", "a given mesh (e.g. fandisk) with small bumps away from its sharp edges", 1,
-       "midpoint subdivisions of the given mesh (4^R times its faces)", 4.0, 0.2, true, false, true},
+       "midpoint subdivisions of the given mesh (4^R times its faces)", 4.0, 0.15, true, false, true},
   };
   return cases;
 }
