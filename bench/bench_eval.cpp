@@ -116,7 +116,7 @@ std::map<std::string, std::vector<Setting>> grids(const SynthResult& c, bool qui
     g["laplacian"].push_back({"lambda 0.5, " + std::to_string(it) + " it", {{"lambda", 0.5}, {"iterations", it}},
                               timed([it](const TriMesh& m) { return laplacian_smooth(m, {0.5, it}); })});
   }
-  const std::vector<int> tau_its = quick ? std::vector<int>{5, 20} : std::vector<int>{1, 2, 5, 10, 20, 50, 100, 200, 500};
+  const std::vector<int> tau_its = quick ? std::vector<int>{5, 20} : std::vector<int>{1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000};
   for (const int it : tau_its) {
     g["taubin"].push_back({"lambda 0.5, kPB 0.1, " + std::to_string(it) + " it",
                            {{"lambda", 0.5}, {"kpb", 0.1}, {"iterations", it}},
@@ -129,7 +129,7 @@ std::map<std::string, std::vector<Setting>> grids(const SynthResult& c, bool qui
                                 timed([sc, it](const TriMesh& m) { return bilateral_mesh_denoise(m, {sc, 0.0, it}); })});
     }
   }
-  for (const double ss : quick ? std::vector<double>{0.35, 0.7} : std::vector<double>{0.25, 0.35, 0.5, 0.7, 1.0}) {
+  for (const double ss : quick ? std::vector<double>{0.35, 0.7} : std::vector<double>{0.15, 0.25, 0.35, 0.5, 0.7, 1.0}) {
     for (const int it : quick ? std::vector<int>{20} : std::vector<int>{10, 30, 100, 300}) {
       g["bilateral-normal"].push_back(
           {"sigma_c 1 le, sigma_s " + fmt("%g", ss) + ", " + std::to_string(it) + " normal it, 20 vertex it",
@@ -241,11 +241,15 @@ int sweep(const std::vector<CaseSpec>& specs) {
   return 0;
 }
 
-// --recon-study: the same rgnf filter output (case default σs/σr) through Poisson update variants,
-// to separate what the filter gets right from what the vertex update changes. Prints, per case, the
-// normals-only error (filtered normals vs GT) and mesh normal / sharp-edge dihedral errors.
+// --recon-study: filter error and vertex-update error apart. Per case (seed 1, the case's
+// suggested sigma_s / sigma_r): the filtered normals' own error against the GT face normals, then
+// for each update variant the mesh error of the rgnf result, of the update fed the GT's own face
+// normals (the update's floor: what perfect normals give on the input's triangles), and of the
+// filtered normals through the same update built on the GT mesh (the triangles' shapes taken out,
+// only the normals' error left); sharp-edge dihedral error and volume change of the rgnf result.
 int recon_study(const std::vector<CaseSpec>& specs) {
-  std::printf("%-18s %9s | %-22s %8s %8s %8s\n", "case", "normals", "update", "mesh", "dihedral", "volume");
+  std::printf("%-18s %8s | %-26s %8s %9s %9s %8s %8s\n", "case", "normals", "update", "mesh", "GT normals", "GT tris",
+              "dihedral", "volume");
   for (const CaseSpec& spec : specs) {
     const SynthCaseInfo& info = synth_case(spec.synth);
     std::optional<TriMesh> base;
@@ -255,18 +259,32 @@ int recon_study(const std::vector<CaseSpec>& specs) {
     fp.sigma_s = c.sigma_s;
     fp.sigma_r = c.sigma_r;
     const RowMatrixX3d N = rolling_guidance_filter(c.input, fp).normals;
-    const double normals_only = angles_deg(N, face_normals(c.ground_truth)).mean();
-    for (const TargetMode target : {TargetMode::kRotate, TargetMode::kProject}) {
+    const RowMatrixX3d Ngt = face_normals(c.ground_truth);
+    const double normals_only = angles_deg(N, Ngt).mean();
+    auto err = [&](const RowMatrixX3d& V) { return angles_deg(face_normals(TriMesh{V, c.input.F}), Ngt).mean(); };
+    std::vector<std::pair<std::string, ReconstructParams>> variants;
+    for (const TargetMode target : {TargetMode::kProject, TargetMode::kRotate}) {
       for (const double lambda : {0.5, 0.1, 0.0}) {
         ReconstructParams rp;
         rp.target = target;
         rp.lambda = lambda;
-        const CompareReport r = compare_meshes({PoissonReconstructor(c.input, rp).solve(N), c.input.F}, c.ground_truth);
-        std::printf("%-18s %9.2f | %-8s lambda %-6g %8.2f %8.2f %+7.2f%%\n", spec.id.c_str(), normals_only,
-                    std::string(to_string(target)).c_str(), lambda, r.normal_error_mean_deg,
-                    std::isfinite(r.dihedral_error_mean_deg) ? r.dihedral_error_mean_deg : 0.0, 100.0 * r.volume_change);
-        std::fflush(stdout);
+        variants.push_back({std::string(to_string(target)) + " residual l " + fmt("%g", lambda), rp});
       }
+      ReconstructParams rp;
+      rp.target = target;
+      rp.smooth_term = SmoothTerm::kPaper;
+      variants.push_back({std::string(to_string(target)) + " paper l 0.5", rp});
+    }
+    for (const auto& [name, rp] : variants) {
+      const PoissonReconstructor on_input(c.input, rp);
+      const RowMatrixX3d V = on_input.solve(N);
+      const CompareReport r = compare_meshes({V, c.input.F}, c.ground_truth);
+      const double floor = err(on_input.solve(Ngt));
+      const double gt_tris = err(PoissonReconstructor(c.ground_truth, rp).solve(N));
+      std::printf("%-18s %8.2f | %-26s %8.2f %9.2f %9.2f %8.2f %+7.2f%%\n", spec.id.c_str(), normals_only, name.c_str(),
+                  r.normal_error_mean_deg, floor, gt_tris,
+                  std::isfinite(r.dihedral_error_mean_deg) ? r.dihedral_error_mean_deg : 0.0, 100.0 * r.volume_change);
+      std::fflush(stdout);
     }
   }
   return 0;
