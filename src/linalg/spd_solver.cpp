@@ -101,7 +101,7 @@ namespace {
 // its scatter loops (libgomp, a fixed num_threads(4) in the library) busy-wait for each other: on
 // this 2-vCPU VM a factorisation took 13 s with 2 BLAS threads under load and 1.8 s with one; at
 // 401k unknowns under load, 2.5 s with CHOLMOD's OpenMP team, 1.7 s without it and 13-95 s with
-// OMP_THREAD_LIMIT=2. So inside factorise/solve BLAS runs on one thread, unless the user chose
+// OMP_THREAD_LIMIT=2. So inside analyse/factorise/solve BLAS runs on one thread, unless the user chose
 // OPENBLAS_NUM_THREADS, and OpenMP regions are inactive (max active levels 0: every team has one
 // thread), unless the user chose OMP_THREAD_LIMIT. Both settings are process-wide and restored
 // afterwards (numpy or other OpenMP code in the same process share the libraries).
@@ -387,6 +387,7 @@ SolverStatus SpdSolver::analyse_pattern(const SparseMatrixd& A, const std::vecto
 #ifdef RGNF_WITH_CHOLMOD
     s.free_factor();
     cholmod_sparse view = Impl::view(A);
+    const SingleThreadedKernels single_threaded;  // METIS/AMD run inside; CHOLMOD may start OpenMP teams
     const bool given = s.ordering == SpdOrdering::kGeometric || s.ordering == SpdOrdering::kNested;
     if (given) {
       if (static_cast<Index>(perm.size()) != A.rows()) {
