@@ -2,11 +2,17 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <mutex>
 #include <numeric>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_reduce.h>
 
 #include "reconstruct/detail.h"
 #include "rgnf/errors.h"
@@ -80,139 +86,62 @@ using detail::FaceGeometry;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-/// Rotation about the shared edge (a, b) that unfolds face j into face i's plane: it fixes the edge
-/// direction and sends the in-plane direction from the edge towards j's opposite corner q_j to the
-/// direction pointing away from i's opposite corner q_i (the flattened hinge). Orientation-free.
-Matrix3d unfolding_rotation(const Vector3d& a, const Vector3d& b, const Vector3d& qi, const Vector3d& qj) {
-  const Vector3d u = (b - a).normalized();
-  Vector3d hi = (qi - a) - (qi - a).dot(u) * u;
-  Vector3d hj = (qj - a) - (qj - a).dot(u) * u;
-  hi.normalize();
-  hj.normalize();
-  const Vector3d ti = -hi;  // where h_j must go
-  // Orthonormal frames (u, h_j, u × h_j) → (u, -h_i, u × -h_i): both right-handed, so a rotation.
-  return u * u.transpose() + ti * hj.transpose() + u.cross(ti) * u.cross(hj).transpose();
-}
+constexpr Index kGrain = 2048;  // faces or vertices per parallel task
 
-// An interior edge (a, b) carrying E_smooth: its faces and their corners opposite the edge.
-struct SmoothEdge {
-  std::int32_t a, b, fi, fj, qi, qj;
+/// Uninitialised storage: these arrays are written in parallel passes, so their pages are first
+/// touched there (a std::vector would zero them serially first; fresh pages are what costs here).
+template <class T>
+struct RawArray {
+  std::unique_ptr<T[]> data;
+  std::size_t size = 0;
+  void allocate(std::size_t n) {
+    data.reset(n > 0 ? new T[n] : nullptr);
+    size = n;
+  }
+  T& operator[](std::size_t i) { return data[i]; }
+  const T& operator[](std::size_t i) const { return data[i]; }
+  T* get() { return data.get(); }
+  const T* get() const { return data.get(); }
 };
 
-// The edge's term for one coordinate: D (3 by 4) maps the values at `vertex` (f_i's corners, then
-// q_j) to ∇g_i − R_ij ∇g_j; weight = l_e (times λ/l̄e by the caller).
-struct SmoothElement {
-  std::array<std::int32_t, 4> vertex;
-  Eigen::Matrix<double, 3, 4> D;
-  Matrix3d R;
-  double length;
+// Faces as tri = &F(f, 0) (row-major); corner k of face f has the id 3f + k.
+
+/// face_geometry's edge vector opposite corner k, counter-clockwise: ∇φ_k = s × e_k, s = n / 2A.
+inline Vector3d opposite_edge(const RowMatrixX3d& V, const std::int32_t* tri, int k) {
+  return V.row(tri[(k + 2) % 3]).transpose() - V.row(tri[(k + 1) % 3]).transpose();
+}
+/// The corner of a non-degenerate face that is neither a nor b.
+inline int corner_not(const std::int32_t* tri, std::int32_t a, std::int32_t b) {
+  for (int k = 0; k < 3; ++k)
+    if (tri[k] != a && tri[k] != b) return k;
+  return 0;
+}
+inline Eigen::Map<Vector3d> vec3(double* p) { return Eigen::Map<Vector3d>(p); }
+inline Eigen::Map<const Vector3d> vec3(const double* p) { return Eigen::Map<const Vector3d>(p); }
+
+/// Sorts a short list in place, stable (insertion sort: the lists here have a few dozen entries).
+template <class T, class Key>
+void small_stable_sort(std::vector<T>& x, Key key) {
+  for (std::size_t i = 1; i < x.size(); ++i) {
+    T t = x[i];
+    std::size_t j = i;
+    for (; j > 0 && key(x[j - 1]) > key(t); --j) x[j] = x[j - 1];
+    x[j] = t;
+  }
+}
+
+/// One term of a vertex's row (PoissonReconstructor::Impl::rhs): J_face applied to an in-plane
+/// vector g of that face, kept as d1, d2 = ∇φ_1 · g, ∇φ_2 · g, since then g = d1 (p1 − p0) +
+/// d2 (p2 − p0) (Σ_u p_u ∇φ_uᵀ is the projector onto the plane) and the term's matrix entries for
+/// the face's corners are d0 = −d1 − d2, d1, d2 as they stand. Packed to 20 bytes: these lists are
+/// the largest thing kept.
+#pragma pack(push, 4)
+struct RhsEntry {
+  double d1, d2;
+  std::int32_t face;
 };
-
-// From the two faces' corner gradients (∇φ of f_i's and f_j's corners, 3 columns each).
-void smooth_element(const RowMatrixX3d& V, const RowMatrixX3i& F, const SmoothEdge& s, const Matrix3d& grad_i,
-                    const Matrix3d& grad_j, SmoothElement& el) {
-  el.R = unfolding_rotation(V.row(s.a).transpose(), V.row(s.b).transpose(), V.row(s.qi).transpose(),
-                            V.row(s.qj).transpose());
-  el.vertex = {F(s.fi, 0), F(s.fi, 1), F(s.fi, 2), -1};
-  el.D.setZero();
-  el.D.leftCols<3>() = grad_i;
-  const Matrix3d rotated = el.R * grad_j;
-  for (int c = 0; c < 3; ++c) {
-    const std::int32_t v = F(s.fj, c);
-    int slot = 0;
-    while (slot < 3 && el.vertex[slot] != v) ++slot;
-    if (slot == 3) el.vertex[3] = v;
-    el.D.col(slot) -= rotated.col(c);
-  }
-  el.length = (V.row(s.a) - V.row(s.b)).norm();
-}
-
-void smooth_element(const RowMatrixX3d& V, const RowMatrixX3i& F, const SmoothEdge& s, SmoothElement& el) {
-  FaceGeometry gi, gj;
-  detail::face_geometry(V, F, s.fi, gi);
-  detail::face_geometry(V, F, s.fj, gj);
-  Matrix3d Gi, Gj;
-  Gi << gi.grad[0], gi.grad[1], gi.grad[2];
-  Gj << gj.grad[0], gj.grad[1], gj.grad[2];
-  smooth_element(V, F, s, Gi, Gj, el);
-}
-
-/// Undirected edges of F with their incident faces (CSR). Built without sorting, since this runs
-/// inside the timed factorisation: vertex → faces by counting, then for each vertex u the edges
-/// (u, w > u) of its faces, deduplicated with a marker array. Edges come ordered by their smaller
-/// vertex; each edge's faces ascend.
-struct EdgeFaces {
-  std::vector<std::int32_t> a, b;        // endpoints, a < b
-  std::vector<std::int64_t> ptr;         // faces of edge e: faces[ptr[e] .. ptr[e+1])
-  std::vector<std::int32_t> faces;
-};
-
-EdgeFaces edge_faces(const RowMatrixX3i& F, Index nv) {
-  const Index nf = F.rows();
-  std::vector<std::int64_t> vstart(static_cast<size_t>(nv) + 1, 0);
-  for (Index f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) ++vstart[F(f, k) + 1];
-  for (Index v = 0; v < nv; ++v) vstart[v + 1] += vstart[v];
-  std::vector<std::int32_t> vfaces(static_cast<size_t>(vstart[nv]));
-  {
-    std::vector<std::int64_t> fill(vstart.begin(), vstart.end() - 1);
-    for (Index f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) vfaces[fill[F(f, k)]++] = static_cast<std::int32_t>(f);
-  }
-  EdgeFaces out;
-  out.a.reserve(static_cast<size_t>(nf) * 3 / 2 + 16);
-  out.b.reserve(out.a.capacity());
-  std::vector<std::int32_t> mark(static_cast<size_t>(nv), -1), slot(static_cast<size_t>(nv), -1);
-  std::vector<std::int32_t> count;
-  count.reserve(out.a.capacity());
-  // Pass 1: number the edges and count their faces.
-  for (Index u = 0; u < nv; ++u) {
-    for (std::int64_t k = vstart[u]; k < vstart[u + 1]; ++k) {
-      const std::int32_t f = vfaces[k];
-      if (k > vstart[u] && vfaces[k - 1] == f) continue;  // face lists u twice (repeated corner)
-      for (int c = 0; c < 3; ++c) {
-        const std::int32_t w = F(f, c);
-        if (w <= u) continue;
-        if (c > 0 && F(f, c - 1) == w) continue;  // the same corner vertex twice in this face
-        if (c == 2 && F(f, 0) == w) continue;
-        if (mark[w] != u) {
-          mark[w] = static_cast<std::int32_t>(u);
-          slot[w] = static_cast<std::int32_t>(out.a.size());
-          out.a.push_back(static_cast<std::int32_t>(u));
-          out.b.push_back(w);
-          count.push_back(0);
-        }
-        ++count[slot[w]];
-      }
-    }
-  }
-  const size_t ne = out.a.size();
-  out.ptr.assign(ne + 1, 0);
-  for (size_t e = 0; e < ne; ++e) out.ptr[e + 1] = out.ptr[e] + count[e];
-  out.faces.resize(static_cast<size_t>(out.ptr[ne]));
-  // Pass 2: the same walk fills the face lists (faces ascend because vfaces does).
-  std::fill(mark.begin(), mark.end(), -1);
-  std::vector<std::int64_t> fill(out.ptr.begin(), out.ptr.end() - 1);
-  std::size_t next_edge = 0;
-  for (Index u = 0; u < nv; ++u) {
-    for (std::int64_t k = vstart[u]; k < vstart[u + 1]; ++k) {
-      const std::int32_t f = vfaces[k];
-      if (k > vstart[u] && vfaces[k - 1] == f) continue;
-      for (int c = 0; c < 3; ++c) {
-        const std::int32_t w = F(f, c);
-        if (w <= u) continue;
-        if (c > 0 && F(f, c - 1) == w) continue;
-        if (c == 2 && F(f, 0) == w) continue;
-        if (mark[w] != u) {
-          mark[w] = static_cast<std::int32_t>(u);
-          slot[w] = static_cast<std::int32_t>(next_edge++);
-        }
-        out.faces[fill[slot[w]]++] = f;
-      }
-    }
-  }
-  return out;
-}
+#pragma pack(pop)
+static_assert(sizeof(RhsEntry) == 20);
 
 }  // namespace
 
@@ -233,17 +162,32 @@ struct PoissonReconstructor::Impl {
   double spring_weight = 0.0;            // kDegenerateSpring / l̄e²
   std::vector<std::array<std::int32_t, 2>> springs;
   SparseMatrixd coupling;                // unknowns by fixed: the matrix's columns of fixed vertices
-  std::vector<SmoothEdge> smooth_edges;  // kept for SmoothTerm::kResidual's right-hand side
+  // The right-hand side is linear in the faces' target Jacobians J_f (see assemble()): row r of B
+  // is Σ_e J_f (d1 e_a + d2 e_b) over r's entries e = rhs[rhs_ptr[r] .. rhs_ptr[r + 1]) (RhsEntry;
+  // e_a, e_b = p1 − p0, p2 − p0 of face f). Fixed per mesh, so a solve is one parallel gather.
+  std::vector<std::int64_t> rhs_ptr;
+  RawArray<RhsEntry> rhs;
+  // Per-solve buffers, kept between solves (fresh pages cost more than the work here): J_f e_a,
+  // J_f e_b per face, and B.
+  mutable std::mutex scratch_mutex;
+  mutable RawArray<double> scratch;
+  mutable Eigen::MatrixXd scratch_b;
   SpdSolver solver;
   Index unknowns = 0;
 
   explicit Impl(SpdBackend backend, SpdOrdering ordering) : solver(backend, ordering) {}
 
   void build(const ProgressCallback& progress);
-  Eigen::MatrixXd rhs_for(const FaceGradients* G, const Eigen::Ref<const RowMatrixX3d>* normals,
-                          const RowMatrixX3d& fixed_pos) const;
+  SparseMatrixd assemble(const ProgressCallback& progress);
+  void rhs_for(const FaceGradients* G, const Eigen::Ref<const RowMatrixX3d>* normals, const RowMatrixX3d& fixed_pos,
+               RawArray<double>& JE, Eigen::MatrixXd& B) const;
+  RowMatrixX3d solve_for(const FaceGradients* G, const Eigen::Ref<const RowMatrixX3d>* normals,
+                         const RowMatrixX3d& fixed_pos) const;
   RowMatrixX3d positions(const Eigen::MatrixXd& X, const RowMatrixX3d& fixed_pos) const;
   Matrix3d target_map(const Vector3d& n, const Eigen::RowVector3d& target) const;
+  /// target_map(n, target) applied to x1, x2 (to out[0..3), out[3..6)), without forming the matrix.
+  void map_target(const Vector3d& n, const Eigen::RowVector3d& target, const Vector3d& x1, const Vector3d& x2,
+                  double* out) const;
   RowMatrixX3d reference_fixed_positions() const {
     RowMatrixX3d P(static_cast<Index>(fixed.size()), 3);
     for (size_t k = 0; k < fixed.size(); ++k) P.row(static_cast<Index>(k)) = ref.V.row(fixed[k]);
@@ -266,67 +210,110 @@ Matrix3d PoissonReconstructor::Impl::target_map(const Vector3d& n, const Eigen::
   return (Matrix3d::Identity() - (1.0 - s) * w * w.transpose()) * R;
 }
 
-void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
-  const auto t_assemble = Clock::now();
-  detail::report_progress(progress, 0.0, "assemble");
+// Eq. 2 for one coordinate is a sum of squares of terms linear in the face Jacobians
+// J_f(x) = Σ_{u ∈ f} x_u ∇φ^f_uᵀ: w_f |J_f − J*_f|² (w_f = A_f/Ā) and, per interior edge e between
+// f and f', c_e |J_fᵀ − R_{f←f'} J_f'ᵀ − τ_e|² (c_e = λ l_e / l̄e, R_{f←f'} unfolds f' into f's
+// plane; τ_e = 0 for kPaper, the targets' own misfit for kResidual). Its gradient for vertex v is
+// a fixed combination of the J's, one in-plane 3-vector g per corner (f, v) of v and per E_smooth
+// edge opposite v:
+//   J_f ·  (W_f ∇φ^f_v − Σ_{E_smooth edges e of f at v} c_e R_{f←f'} ∇φ^{f'}_v),
+//          W_f = w_f + Σ_{E_smooth edges e of f} c_e   (RᵀR = I merges D_eᵀD_e's diagonal blocks),
+//   J_f' · (−c_e R_{f'←f} ∇φ^f_v)   for f' across the edge e opposite v in f.
+// With J_f = J*_f this is the right-hand side (rhs_for). With J_f = J_f(x) it is row v of A x:
+// J_f(x) g = Σ_u x_u ∇φ^f_u · g, so A's column v is the sum of the entries' d's (RhsEntry) over
+// v's own list, with no scatter. Every pass is one task per range of faces or vertices writing only
+// what it owns: race-free, and the sums run in an order that does not depend on the threads.
+SparseMatrixd PoissonReconstructor::Impl::assemble(const ProgressCallback& progress) {
   const RowMatrixX3d& V = ref.V;
   const RowMatrixX3i& F = ref.F;
   const Index nv = V.rows(), nf = F.rows();
+  const bool smooth_on = params.lambda != 0.0;
+  // Each corner of an unknown gets its entry and, with E_smooth, the entry of the face across its
+  // opposite edge; zero entries where there is none (boundary, non-manifold, degenerate faces).
+  const int per_corner = smooth_on ? 2 : 1;
+  if (static_cast<double>(nf) * 3 * per_corner > static_cast<double>(INT32_MAX)) {
+    throw InvalidInputError("PoissonReconstructor: the mesh has too many faces for 32-bit indices");
+  }
+  const std::size_t ncorner = static_cast<std::size_t>(3 * nf);
+  const std::int32_t* Fp = F.data();
+  auto tri = [Fp](Index f) { return Fp + 3 * f; };
 
-  // Faces: degenerate flags, Ā; edges: incidence, l̄e.
+  // Faces: degenerate flags (face_geometry's test) and Ā. Alongside, serially: the vertex → corners
+  // CSR (each vertex's corners ascend) and the components' union-find.
   degenerate.assign(static_cast<size_t>(nf), 0);
-  double area_sum = 0.0;
-  for (Index f = 0; f < nf; ++f) {
-    FaceGeometry g;
-    const bool ok = detail::face_geometry(V, F, f, g);
-    degenerate[f] = !ok;
-    info.degenerate_faces += !ok;
-    area_sum += g.area;
-  }
-  info.mean_face_area = area_sum / static_cast<double>(nf);
-  const EdgeFaces edges = edge_faces(F, nv);
-  const Index ne = static_cast<Index>(edges.a.size());
-  double length_sum = 0.0;
-  for (Index e = 0; e < ne; ++e) length_sum += (V.row(edges.a[e]) - V.row(edges.b[e])).norm();
-  info.mean_edge_length = ne > 0 ? length_sum / static_cast<double>(ne) : 0.0;
-  if (!(info.mean_face_area > 0.0) || !(info.mean_edge_length > 0.0)) {
-    throw InvalidInputError("PoissonReconstructor: the mesh has zero total area (every face is degenerate)");
-  }
-  poisson_scale = 1.0 / info.mean_face_area;
-  spring_weight = kDegenerateSpring / (info.mean_edge_length * info.mean_edge_length);
-  const double smooth_scale = params.lambda / info.mean_edge_length;
-
-  // Components (faces sharing a vertex), as MeshTopology defines them.
+  RawArray<std::int32_t> across;  // corner → the face across its opposite edge if that edge carries E_smooth, else -1
+  across.allocate(smooth_on ? ncorner : 0);
+  struct FaceSums {
+    double area = 0.0;
+    Index degenerate = 0;
+  };
+  FaceSums face_sums;
+  std::vector<std::int32_t> vstart(static_cast<size_t>(nv) + 2, 0);
+  RawArray<std::int32_t> corners;
+  corners.allocate(ncorner);
   std::vector<std::int32_t> parent(static_cast<size_t>(nv));
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](std::int32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  auto unite = [&](std::int32_t x, std::int32_t y) {
-    x = find(x);
-    y = find(y);
-    if (x != y) parent[std::max(x, y)] = std::min(x, y);
-  };
-  for (Index f = 0; f < nf; ++f) {
-    unite(F(f, 0), F(f, 1));
-    unite(F(f, 0), F(f, 2));
-  }
-  std::vector<char> referenced(static_cast<size_t>(nv), 0);
-  for (Index f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) referenced[F(f, k)] = 1;
+  tbb::parallel_invoke(
+      [&] {
+        face_sums = tbb::parallel_deterministic_reduce(
+            tbb::blocked_range<Index>(0, nf, kGrain), FaceSums{},
+            [&](const tbb::blocked_range<Index>& r, FaceSums sums) {
+              for (Index f = r.begin(); f != r.end(); ++f) {
+                const std::int32_t* t = tri(f);
+                const Vector3d p0 = V.row(t[0]).transpose(), p1 = V.row(t[1]).transpose(), p2 = V.row(t[2]).transpose();
+                const Vector3d e0 = p2 - p1, e1 = p0 - p2, e2 = p1 - p0;
+                const double twice = e2.cross(-e1).norm();
+                const double longest2 = std::max({e0.squaredNorm(), e1.squaredNorm(), e2.squaredNorm()});
+                const bool ok = 0.5 * twice > kDegenerateRelArea * longest2;
+                degenerate[f] = !ok;
+                sums.degenerate += !ok;
+                sums.area += 0.5 * twice;
+                if (smooth_on)
+                  for (int k = 0; k < 3; ++k) across[3 * f + k] = -1;
+              }
+              return sums;
+            },
+            [](FaceSums a, const FaceSums& b) {
+              a.area += b.area;
+              a.degenerate += b.degenerate;
+              return a;
+            });
+      },
+      [&] {
+        for (std::size_t c = 0; c < ncorner; ++c) ++vstart[Fp[c] + 2];
+        for (std::size_t i = 2; i < vstart.size(); ++i) vstart[i] += vstart[i - 1];
+        for (std::size_t c = 0; c < ncorner; ++c) corners[vstart[Fp[c] + 1]++] = static_cast<std::int32_t>(c);
+        vstart.pop_back();  // vstart[v] .. vstart[v + 1] are v's corners
+        std::iota(parent.begin(), parent.end(), 0);
+        auto find = [&](std::int32_t x) {
+          while (parent[x] != x) x = parent[x] = parent[parent[x]];
+          return x;
+        };
+        for (Index f = 0; f < nf; ++f) {
+          const std::int32_t* t = tri(f);
+          for (int k = 1; k < 3; ++k) {
+            const std::int32_t x = find(t[0]), y = find(t[k]);
+            if (x != y) parent[std::max(x, y)] = std::min(x, y);
+          }
+        }
+        for (Index v = 0; v < nv; ++v) parent[v] = parent[parent[v]];  // roots (a parent precedes its child)
+      });
+  info.degenerate_faces = face_sums.degenerate;
+  info.mean_face_area = face_sums.area / static_cast<double>(nf);
+
+  // Components (faces sharing a vertex), as MeshTopology defines them, and the unknowns: every
+  // referenced vertex except the fixed ones and one pinned vertex per free component. Then the
+  // lists' layout: rhs_ptr.
   vcomp.assign(static_cast<size_t>(nv), -1);
-  std::vector<std::int32_t> label(static_cast<size_t>(nv), -1);
   Index ncomp = 0;
   for (Index v = 0; v < nv; ++v) {
-    if (!referenced[v]) {
+    if (vstart[v + 1] == vstart[v]) {  // unreferenced
       ++info.isolated_vertices;
       continue;
     }
-    const std::int32_t root = find(static_cast<std::int32_t>(v));
-    if (label[root] < 0) label[root] = static_cast<std::int32_t>(ncomp++);
-    vcomp[v] = label[root];
+    const std::int32_t root = parent[v];  // the component's first vertex: labelled already
+    vcomp[v] = root == v ? static_cast<std::int32_t>(ncomp++) : vcomp[root];
   }
+  std::vector<std::int32_t>().swap(parent);
   info.components = ncomp;
   comp_size.assign(static_cast<size_t>(ncomp), 0);
   comp_centroid = RowMatrixX3d::Zero(ncomp, 3);
@@ -336,8 +323,6 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
     comp_centroid.row(vcomp[v]) += V.row(v);
   }
   for (Index c = 0; c < ncomp; ++c) comp_centroid.row(c) /= static_cast<double>(comp_size[c]);
-
-  // Unknowns: every referenced vertex except the fixed ones and one pinned vertex per free component.
   fixed_slot.assign(static_cast<size_t>(nv), -1);
   comp_shift.assign(static_cast<size_t>(ncomp), 1);
   for (size_t s = 0; s < fixed.size(); ++s) {
@@ -346,6 +331,8 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
   }
   info.fixed_vertices = static_cast<Index>(fixed.size());
   var.assign(static_cast<size_t>(nv), -1);
+  rhs_ptr.assign(1, 0);
+  rhs_ptr.reserve(static_cast<size_t>(nv) + 1);
   std::vector<char> pinned_done(static_cast<size_t>(ncomp), 0);
   for (Index v = 0; v < nv; ++v) {
     const std::int32_t c = vcomp[v];
@@ -356,29 +343,90 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
       continue;
     }
     var[v] = static_cast<std::int32_t>(unknowns++);
+    rhs_ptr.push_back(rhs_ptr.back() + per_corner * (vstart[v + 1] - vstart[v]));
   }
   info.unknowns = unknowns;
 
-  // Opposite corner of face f across edge (a, b).
-  auto opposite = [&](std::int32_t f, std::int32_t a, std::int32_t b) {
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) != a && F(f, k) != b) return F(f, k);
-    return F(f, 0);  // unreachable for non-degenerate faces
+  // Edges (u, w > u), found from u's corners, one task per vertex range: lengths for l̄e, faces per
+  // edge, for each interior edge with two distinct non-degenerate faces (E_smooth) both faces'
+  // `across` (each corner is written by its opposite edge's task only), and each column's count:
+  // the diagonal and the edges below it (by the column's task) and the wings (q_i, q_j) that
+  // E_smooth couples (by the edge's task, atomic: another vertex's column). A wing that is also an
+  // edge or another wing (around valence-3 vertices) is counted twice; the columns that come out
+  // shorter are closed up after the values. Also slot[corner] = its entry (-1: not an unknown's).
+  struct EdgeSums {
+    double length = 0.0;
+    Index edges = 0, nonmanifold = 0, smooth = 0;
   };
-  // Interior edges carrying E_smooth, and springs of degenerate faces.
-  std::vector<SmoothEdge>& smooth = smooth_edges;
-  smooth.clear();
-  smooth.reserve(static_cast<size_t>(ne));
-  for (Index e = 0; e < ne; ++e) {
-    const std::int64_t count = edges.ptr[e + 1] - edges.ptr[e];
-    if (count > 2) ++info.nonmanifold_edges;
-    if (count != 2 || params.lambda == 0.0) continue;
-    const std::int32_t fi = edges.faces[edges.ptr[e]], fj = edges.faces[edges.ptr[e] + 1];
-    if (fi == fj || degenerate[fi] || degenerate[fj]) continue;
-    const std::int32_t a = edges.a[e], b = edges.b[e];
-    smooth.push_back({a, b, fi, fj, opposite(fi, a, b), opposite(fj, a, b)});
+  std::vector<std::int32_t> colcount(static_cast<size_t>(unknowns), 0), wingcount(static_cast<size_t>(unknowns), 0);
+  RawArray<std::int32_t> slot;
+  slot.allocate(ncorner);
+  const EdgeSums edge_sums = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<Index>(0, nv, kGrain), EdgeSums{},
+      [&](const tbb::blocked_range<Index>& r, EdgeSums s) {
+        std::vector<std::array<std::int32_t, 2>> nb;  // (w, face), faces ascending
+        for (Index u = r.begin(); u != r.end(); ++u) {
+          const std::int32_t ru = var[u];
+          nb.clear();
+          std::int32_t prev = -1;
+          for (std::int32_t k = vstart[u]; k < vstart[u + 1]; ++k) {
+            const std::int32_t c = corners[k], f = c / 3;
+            slot[c] = ru >= 0 ? static_cast<std::int32_t>(rhs_ptr[ru] + per_corner * (k - vstart[u])) : -1;
+            if (f == prev) continue;  // the face lists u twice
+            prev = f;
+            const std::int32_t* t = tri(f);
+            for (int j = 0; j < 3; ++j) {
+              const std::int32_t w = t[j];
+              if (w <= u || (j > 0 && t[j - 1] == w) || (j == 2 && t[0] == w)) continue;
+              nb.push_back({w, f});
+            }
+          }
+          small_stable_sort(nb, [](const std::array<std::int32_t, 2>& x) { return x[0]; });
+          std::int32_t rows = 1;
+          for (std::size_t i = 0; i < nb.size();) {
+            std::size_t j = i + 1;
+            while (j < nb.size() && nb[j][0] == nb[i][0]) ++j;
+            const std::int32_t w = nb[i][0];
+            rows += var[w] >= 0;
+            ++s.edges;
+            s.length += (V.row(u) - V.row(w)).norm();
+            if (j - i > 2) ++s.nonmanifold;
+            if (j - i == 2 && smooth_on) {
+              const std::int32_t fi = nb[i][1], fj = nb[i + 1][1];
+              if (fi != fj && !degenerate[fi] && !degenerate[fj]) {
+                const std::int32_t uu = static_cast<std::int32_t>(u);
+                const int ki = corner_not(tri(fi), uu, w), kj = corner_not(tri(fj), uu, w);
+                ++s.smooth;
+                across[3 * static_cast<std::size_t>(fi) + ki] = fj;
+                across[3 * static_cast<std::size_t>(fj) + kj] = fi;
+                const std::int32_t wi = var[tri(fi)[ki]], wj = var[tri(fj)[kj]];
+                if (wi >= 0 && wj >= 0 && wi != wj) {
+                  std::atomic_ref<std::int32_t>(wingcount[std::min(wi, wj)]).fetch_add(1, std::memory_order_relaxed);
+                }
+              }
+            }
+            i = j;
+          }
+          if (ru >= 0) colcount[ru] = rows;
+        }
+        return s;
+      },
+      [](EdgeSums a, const EdgeSums& b) {
+        a.length += b.length;
+        a.edges += b.edges;
+        a.nonmanifold += b.nonmanifold;
+        a.smooth += b.smooth;
+        return a;
+      });
+  info.nonmanifold_edges = edge_sums.nonmanifold;
+  info.smooth_edges = edge_sums.smooth;
+  info.mean_edge_length = edge_sums.edges > 0 ? edge_sums.length / static_cast<double>(edge_sums.edges) : 0.0;
+  if (!(info.mean_face_area > 0.0) || !(info.mean_edge_length > 0.0)) {
+    throw InvalidInputError("PoissonReconstructor: the mesh has zero total area (every face is degenerate)");
   }
-  info.smooth_edges = static_cast<Index>(smooth.size());
+  poisson_scale = 1.0 / info.mean_face_area;
+  spring_weight = kDegenerateSpring / (info.mean_edge_length * info.mean_edge_length);
+  const double smooth_scale = params.lambda / info.mean_edge_length;
   for (Index f = 0; f < nf; ++f) {
     if (!degenerate[f]) continue;
     for (int k = 0; k < 3; ++k) {
@@ -387,124 +435,195 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
     }
   }
 
-
-  // Sparsity pattern of the lower triangle: diagonal, edges, and the "wing" pairs (q_i, q_j) that
-  // E_smooth couples across each interior edge. Bucketed by column, then sorted per column.
-  std::vector<std::int64_t> colstart(static_cast<size_t>(unknowns) + 1, 0);
-  auto for_each_pair = [&](auto&& fn) {
-    for (Index e = 0; e < ne; ++e) fn(edges.a[e], edges.b[e]);
-    for (const SmoothEdge& s : smooth) fn(s.qi, s.qj);
-  };
-  for_each_pair([&](std::int32_t u, std::int32_t v) {
-    const std::int32_t ru = var[u], rv = var[v];
-    if (ru >= 0 && rv >= 0 && ru != rv) ++colstart[std::min(ru, rv) + 1];
+  // The entries, one task per face range. Face f writes its corners' entries and, across each
+  // E_smooth edge, the far corner q' 's entry for f: all in f's plane, where the neighbour f'
+  // unfolded about the edge (R_{f←f'} f') is the triangle (a, b, q~) with q~ on the far side, so
+  // R_{f←f'} ∇φ^{f'} are its hat gradients.
+  rhs.allocate(static_cast<std::size_t>(rhs_ptr[unknowns]));
+  tbb::parallel_for(tbb::blocked_range<Index>(0, nf, kGrain), [&](const tbb::blocked_range<Index>& r) {
+    for (Index f = r.begin(); f != r.end(); ++f) {
+      const std::int32_t* t = tri(f);
+      const std::int32_t* own = &slot[3 * f];
+      const std::int32_t face = static_cast<std::int32_t>(f);
+      if (degenerate[f]) {
+        for (int k = 0; k < 3; ++k)
+          if (own[k] >= 0)
+            for (int j = 0; j < per_corner; ++j) rhs[own[k] + j] = {0.0, 0.0, face};
+        continue;
+      }
+      const Vector3d p[3] = {V.row(t[0]).transpose(), V.row(t[1]).transpose(), V.row(t[2]).transpose()};
+      Vector3d edge[3], inc[3];
+      double length[3];
+      for (int k = 0; k < 3; ++k) {
+        edge[k] = p[(k + 2) % 3] - p[(k + 1) % 3];
+        length[k] = edge[k].norm();
+      }
+      const Vector3d N = edge[2].cross(-edge[1]);  // face_geometry's
+      const double NN = N.squaredNorm();
+      const Vector3d s = N / NN;  // n / 2A: ∇φ_k = s × e_k
+      const Vector3d grad1 = s.cross(edge[1]), grad2 = s.cross(edge[2]);
+      double W = 0.5 * std::sqrt(NN) * poisson_scale;  // A_f / Ā, plus each E_smooth edge's c_e
+      for (int k = 0; smooth_on && k < 3; ++k)
+        if (across[3 * f + k] >= 0) W += smooth_scale * length[k];
+      for (int k = 0; k < 3; ++k) inc[k] = W * s.cross(edge[k]);
+      auto entry = [&](const Vector3d& g) { return RhsEntry{grad1.dot(g), grad2.dot(g), face}; };
+      for (int k = 0; smooth_on && k < 3; ++k) {
+        const std::int32_t fo = across[3 * f + k];
+        if (fo < 0) continue;
+        const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+        const std::int32_t* to = tri(fo);
+        const int ko = corner_not(to, t[k1], t[k2]);
+        // In-plane frame at a = corner k1: u along the edge to b, h towards f's corner k; the
+        // unfolded q~ = a + x u + y h, y < 0.
+        const double L = length[k], inv_l = 1.0 / L, cs = smooth_scale * L;
+        const Vector3d u = inv_l * edge[k];
+        Vector3d h = p[k] - p[k1];
+        h -= h.dot(u) * u;
+        h *= 1.0 / h.norm();
+        const Vector3d d = V.row(to[ko]).transpose() - p[k1];
+        const double x = d.dot(u);
+        const double inv_y = -1.0 / (d - x * u).norm();
+        // Hat gradients of (a, b, q~) = (0, 0), (L, 0), (x, y) in the frame (u, h).
+        inc[k1] += cs * (inv_l * u - ((x - L) * inv_l * inv_y) * h);
+        inc[k2] -= cs * (inv_l * u - (x * inv_l * inv_y) * h);
+        const std::int32_t e = slot[3 * static_cast<std::size_t>(fo) + ko];
+        if (e >= 0) rhs[e + 1] = entry((-cs * inv_y) * h);  // −c_e ∇φ~_q'
+      }
+      for (int k = 0; k < 3; ++k) {
+        if (own[k] < 0) continue;
+        rhs[own[k]] = entry(inc[k]);
+        if (smooth_on && across[3 * f + k] < 0) rhs[own[k] + 1] = {0.0, 0.0, face};  // nothing across
+      }
+    }
   });
-  for (Index c = 0; c < unknowns; ++c) colstart[c + 1] += colstart[c];
-  std::vector<std::int32_t> rows(static_cast<size_t>(colstart[unknowns]));
-  {
-    std::vector<std::int64_t> fill(colstart.begin(), colstart.end() - 1);
-    for_each_pair([&](std::int32_t u, std::int32_t v) {
-      const std::int32_t ru = var[u], rv = var[v];
-      if (ru >= 0 && rv >= 0 && ru != rv) rows[fill[std::min(ru, rv)]++] = std::max(ru, rv);
-    });
+  detail::report_progress(progress, 0.05, "assemble");
+
+  // Arrays done with: their pages go back before the matrix takes fresh ones.
+  if (params.smooth_term != SmoothTerm::kPaper || !smooth_on) {
+    corners.allocate(0);
+    std::vector<std::int32_t>().swap(vstart);
+  }
+  across.allocate(0);
+  std::int64_t nnz = 0;
+  for (Index c = 0; c < unknowns; ++c) nnz += colcount[c] + wingcount[c];
+  if (nnz > static_cast<std::int64_t>(INT32_MAX)) {
+    throw InvalidInputError("PoissonReconstructor: the system is too large for 32-bit sparse indices");
   }
   SparseMatrixd A(unknowns, unknowns);
-  {
-    std::vector<int> outer(static_cast<size_t>(unknowns) + 1, 0);
-    std::vector<int> inner;
-    inner.reserve(rows.size() + static_cast<size_t>(unknowns));
-    for (Index c = 0; c < unknowns; ++c) {
-      auto first = rows.begin() + colstart[c], last = rows.begin() + colstart[c + 1];
-      std::sort(first, last);
-      last = std::unique(first, last);
-      inner.push_back(static_cast<int>(c));  // diagonal first
-      inner.insert(inner.end(), first, last);
-      outer[c + 1] = static_cast<int>(inner.size());
-    }
-    if (inner.size() > static_cast<size_t>(INT32_MAX)) {
-      throw InvalidInputError("PoissonReconstructor: the system is too large for 32-bit sparse indices");
-    }
-    A.resizeNonZeros(static_cast<Index>(inner.size()));
-    std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
-    std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
-    std::fill(A.valuePtr(), A.valuePtr() + inner.size(), 0.0);
-  }
-  rows.clear();
-  rows.shrink_to_fit();
-
-  // Values. add(u, v, x) adds x to the full symmetric matrix's entry (row u, column v); callers
-  // visit every ordered pair, so only the lower half is stored and fixed columns go to `coupling`.
+  A.resizeNonZeros(static_cast<Index>(nnz));
   int* outer = A.outerIndexPtr();
   int* inner = A.innerIndexPtr();
   double* values = A.valuePtr();
+  outer[0] = 0;
+  for (Index c = 0; c < unknowns; ++c) outer[c + 1] = outer[c] + colcount[c] + wingcount[c];
+  std::vector<std::int32_t>().swap(wingcount);
+  // The lower triangle, column rv from v's entries: rows = their faces' corners above rv (v's edge
+  // neighbours and wings: the pattern as before, degenerate faces included for their springs),
+  // values = the sums of their d's. Diagonal first, rows ascending. The corners' unknowns face by
+  // face (in slot's memory, no longer needed) make that one load per entry instead of a chain
+  // through F into var.
+  RawArray<std::int32_t>& fvar = slot;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ncorner, 3 * kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) fvar[c] = var[Fp[c]];
+  });
+  std::vector<std::int32_t>& used = colcount;  // now: entries of each column actually used
+  std::atomic<bool> overflow{false};
+  tbb::parallel_for(tbb::blocked_range<Index>(0, unknowns, kGrain), [&](const tbb::blocked_range<Index>& r) {
+    std::vector<std::int32_t> rows;
+    std::vector<double> sums;
+    for (Index rv = r.begin(); rv != r.end(); ++rv) {
+      // Distinct rows (a handful: a linear search) and their sums, the diagonal first.
+      rows.resize(static_cast<std::size_t>(1 + 3 * (rhs_ptr[rv + 1] - rhs_ptr[rv])));
+      sums.resize(rows.size());
+      std::int32_t* row = rows.data();
+      double* sum = sums.data();
+      int n = 1;
+      row[0] = static_cast<std::int32_t>(rv);
+      sum[0] = 0.0;
+      for (std::int64_t e = rhs_ptr[rv]; e < rhs_ptr[rv + 1]; ++e) {
+        const RhsEntry& x = rhs[e];
+        const std::int32_t* fv = &fvar[3 * static_cast<std::size_t>(x.face)];
+        const double d[3] = {-x.d1 - x.d2, x.d1, x.d2};
+        for (int j = 0; j < 3; ++j) {
+          const std::int32_t ru = fv[j];
+          if (ru == rv) {
+            sum[0] += d[j];
+          } else if (ru > rv) {
+            int p = 1;
+            while (p < n && row[p] != ru) ++p;
+            if (p == n) {
+              row[n] = ru;
+              sum[n++] = 0.0;
+            }
+            sum[p] += d[j];
+          }
+        }
+      }
+      const int start = outer[rv];
+      if (n > outer[rv + 1] - start) {
+        overflow = true;
+        continue;
+      }
+      used[rv] = n;
+      // Rows ascending (insertion sort), values along.
+      for (int i = 0; i < n; ++i) {
+        int p = start + i;
+        for (; p > start && inner[p - 1] > row[i]; --p) {
+          inner[p] = inner[p - 1];
+          values[p] = values[p - 1];
+        }
+        inner[p] = row[i];
+        values[p] = sum[i];
+      }
+    }
+  });
+  if (overflow) throw SolverError("PoissonReconstructor: internal error (sparsity pattern count)");
+  // Close up the columns whose wings repeated an edge or another wing.
+  bool compact = false;
+  for (Index c = 0; c < unknowns && !compact; ++c) compact = used[c] != outer[c + 1] - outer[c];
+  if (compact) {
+    int next = 0;
+    for (Index c = 0; c < unknowns; ++c) {
+      const int from = outer[c], n = used[c];
+      if (from != next) {  // moving left
+        std::copy(inner + from, inner + from + n, inner + next);
+        std::copy(values + from, values + from + n, values + next);
+      }
+      outer[c] = next;
+      next += n;
+    }
+    outer[unknowns] = next;
+    A.data().resize(next);
+  }
+  std::vector<std::int32_t>().swap(colcount);
+  fvar.allocate(0);
+
+  // Fixed vertices' columns go to `coupling`; degenerate faces' springs are added entry by entry.
   std::vector<Eigen::Triplet<double, int>> coupling_entries;
-  auto add = [&](std::int32_t u, std::int32_t v, double x) {
+  if (!fixed.empty()) {
+    for (Index rv = 0; rv < unknowns; ++rv) {
+      for (std::int64_t e = rhs_ptr[rv]; e < rhs_ptr[rv + 1]; ++e) {
+        const RhsEntry& x = rhs[e];
+        const std::int32_t* t = tri(x.face);
+        const double d[3] = {-x.d1 - x.d2, x.d1, x.d2};
+        for (int j = 0; j < 3; ++j)
+          if (var[t[j]] < 0 && fixed_slot[t[j]] >= 0) coupling_entries.emplace_back(static_cast<int>(rv), fixed_slot[t[j]], d[j]);
+      }
+    }
+  }
+  auto add = [&](std::int32_t u, std::int32_t v, double x) {  // entry (row u, column v) of the full matrix
     const std::int32_t ru = var[u];
     if (ru < 0) return;
     const std::int32_t rv = var[v];
     if (rv >= 0) {
       if (ru < rv) return;
       int k = outer[rv];
-      while (inner[k] != ru) ++k;  // present by construction
+      while (inner[k] != ru) ++k;
       values[k] += x;
     } else if (fixed_slot[v] >= 0) {
       coupling_entries.emplace_back(ru, fixed_slot[v], x);
     }
   };
-
-  // Element matrices are computed in parallel blocks and scattered serially (the scatter is
-  // cheap; the geometry, rotations and products are not).
-  constexpr Index kBlock = 1 << 15;
-  {
-    std::vector<Eigen::Matrix3d> K(static_cast<size_t>(std::min(nf, kBlock)));
-    for (Index begin = 0; begin < nf; begin += kBlock) {
-      const Index end = std::min(nf, begin + kBlock);
-      tbb::parallel_for(tbb::blocked_range<Index>(begin, end, 1024), [&](const tbb::blocked_range<Index>& r) {
-        for (Index f = r.begin(); f != r.end(); ++f) {
-          if (degenerate[f]) continue;
-          FaceGeometry g;
-          detail::face_geometry(V, F, f, g);
-          Eigen::Matrix3d G;
-          G << g.grad[0], g.grad[1], g.grad[2];
-          K[f - begin] = (g.area * poisson_scale) * (G.transpose() * G);  // cotangent weights / Ā
-        }
-      });
-      for (Index f = begin; f < end; ++f) {
-        if (degenerate[f]) continue;
-        const Eigen::Matrix3d& k = K[f - begin];
-        for (int s = 0; s < 3; ++s)
-          for (int t = 0; t < 3; ++t) add(F(f, s), F(f, t), k(s, t));
-      }
-    }
-  }
-  detail::report_progress(progress, 0.05, "assemble");
-
-  {
-    struct Element {
-      std::array<std::int32_t, 4> vertex;
-      Eigen::Matrix4d K;
-    };
-    const Index ns = static_cast<Index>(smooth.size());
-    std::vector<Element> elements(static_cast<size_t>(std::min(ns, kBlock)));
-    for (Index begin = 0; begin < ns; begin += kBlock) {
-      const Index end = std::min(ns, begin + kBlock);
-      tbb::parallel_for(tbb::blocked_range<Index>(begin, end, 1024), [&](const tbb::blocked_range<Index>& r) {
-        SmoothElement g;
-        for (Index k = r.begin(); k != r.end(); ++k) {
-          smooth_element(V, F, smooth[k], g);
-          Element& el = elements[k - begin];
-          el.vertex = g.vertex;
-          el.K = (smooth_scale * g.length) * (g.D.transpose() * g.D);
-        }
-      });
-      for (Index k = begin; k < end; ++k) {
-        const Element& el = elements[k - begin];
-        const int nslots = el.vertex[3] >= 0 ? 4 : 3;
-        for (int p = 0; p < nslots; ++p)
-          for (int q = 0; q < nslots; ++q) add(el.vertex[p], el.vertex[q], el.K(p, q));
-      }
-    }
-  }
   for (const auto& [u, v] : springs) {
     add(u, u, spring_weight);
     add(v, v, spring_weight);
@@ -515,9 +634,48 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
     coupling.resize(unknowns, static_cast<Index>(fixed.size()));
     coupling.setFromTriplets(coupling_entries.begin(), coupling_entries.end());
   }
-  info.assemble_s = seconds_since(t_assemble);
-  if (params.smooth_term != SmoothTerm::kResidual) std::vector<SmoothEdge>().swap(smooth_edges);
 
+  // The paper's E_smooth has no right-hand side: only E_Poisson's (A_f/Ā) ∇φ^f_v per corner are
+  // kept, recomputed into the first half (each vertex's at half its old offset: disjoint, and
+  // nothing old is read), then moved to an array of that size.
+  if (params.smooth_term == SmoothTerm::kPaper && smooth_on) {
+    tbb::parallel_for(tbb::blocked_range<Index>(0, nv, kGrain), [&](const tbb::blocked_range<Index>& r) {
+      for (Index v = r.begin(); v != r.end(); ++v) {
+        if (var[v] < 0) continue;
+        std::int64_t e = rhs_ptr[var[v]] / 2;
+        for (std::int32_t k = vstart[v]; k < vstart[v + 1]; ++k, ++e) {
+          const std::int32_t c = corners[k], f = c / 3;
+          if (degenerate[f]) {
+            rhs[e] = {0.0, 0.0, f};
+            continue;
+          }
+          const std::int32_t* t = tri(f);
+          const Vector3d p0 = V.row(t[0]).transpose(), p1 = V.row(t[1]).transpose(), p2 = V.row(t[2]).transpose();
+          const Vector3d e1 = p0 - p2, e2 = p1 - p0;
+          const Vector3d N = e2.cross(-e1);
+          const double NN = N.squaredNorm();
+          const Vector3d s = N / NN;
+          const Vector3d g = (0.5 * std::sqrt(NN) * poisson_scale) * s.cross(opposite_edge(V, t, c % 3));
+          rhs[e] = {s.cross(e1).dot(g), s.cross(e2).dot(g), f};
+        }
+      }
+    });
+    for (auto& x : rhs_ptr) x /= 2;
+    RawArray<RhsEntry> half;
+    half.allocate(static_cast<std::size_t>(rhs_ptr[unknowns]));
+    std::copy(rhs.get(), rhs.get() + half.size, half.get());
+    rhs = std::move(half);
+  }
+  return A;
+}
+
+void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
+  const auto t_assemble = Clock::now();
+  detail::report_progress(progress, 0.0, "assemble");
+  const RowMatrixX3d& V = ref.V;
+  const Index nv = V.rows();
+  SparseMatrixd A = assemble(progress);
+  info.assemble_s = seconds_since(t_assemble);
   if (unknowns == 0) {
     info.solver = solver.info();
     return;
@@ -542,102 +700,101 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
   detail::report_progress(progress, 1.0, "factorise");
 }
 
-Eigen::MatrixXd PoissonReconstructor::Impl::rhs_for(const FaceGradients* G,
-                                                    const Eigen::Ref<const RowMatrixX3d>* normals,
-                                                    const RowMatrixX3d& fixed_pos) const {
+void PoissonReconstructor::Impl::map_target(const Vector3d& n, const Eigen::RowVector3d& target, const Vector3d& x1,
+                                            const Vector3d& x2, double* out) const {
+  Vector3d y[2] = {x1, x2};
+  const double len = target.norm();
+  if (len > 0.0) {  // else no target: keep the face as it is
+    const Vector3d m = target.transpose() / len;
+    const double c = n.dot(m);
+    if (c < -1.0 + 1e-10) {  // minimal_rotation's half turn
+      const Vector3d a = detail::any_perpendicular(n);
+      for (Vector3d& x : y) x = 2.0 * a.dot(x) * a - x;
+    } else {  // Rodrigues, as minimal_rotation: x + v × x + v × (v × x) / (1 + c)
+      const Vector3d v = n.cross(m);
+      const double k = 1.0 / (1.0 + c);
+      for (Vector3d& x : y) {
+        const Vector3d vx = v.cross(x);
+        x += vx + k * v.cross(vx);
+      }
+    }
+    if (params.target == TargetMode::kProject) {  // target_map's shrink across the rotation axis
+      const double s = c >= kProjectMinScale ? c : std::min(1.0, 2.0 * kProjectMinScale - c);
+      const Vector3d w = m.cross(detail::rotation_axis(n, m));
+      for (Vector3d& x : y) x -= ((1.0 - s) * w.dot(x)) * w;
+    }
+  }
+  vec3(out) = y[0];
+  vec3(out + 3) = y[1];
+}
+
+void PoissonReconstructor::Impl::rhs_for(const FaceGradients* G, const Eigen::Ref<const RowMatrixX3d>* normals,
+                                         const RowMatrixX3d& fixed_pos, RawArray<double>& JE, Eigen::MatrixXd& B) const {
   const RowMatrixX3d& V = ref.V;
   const RowMatrixX3i& F = ref.F;
   const Index nf = F.rows();
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(unknowns, 3);
-  const bool residual = params.smooth_term == SmoothTerm::kResidual && !smooth_edges.empty();
-  // The residual smoothness term needs every face's target Jacobian J*_f (= M_f P_f); kept only then.
-  FaceGradients targets(residual ? nf : 0, 9);
-  FaceGradients grads(residual ? nf : 0, 9);  // column-major 3x3: the corners' ∇φ
-  // Per-face work (geometry, target map) in parallel blocks into a buffer, scattered serially:
-  // b_a += (A_f/Ā) J_f ∇φ_a for the three corners a of face f.
-  constexpr Index kBlock = 1 << 15;
-  Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor> contrib(std::min(nf, kBlock), 9);
-  for (Index begin = 0; begin < nf; begin += kBlock) {
-    const Index end = std::min(nf, begin + kBlock);
-    tbb::parallel_for(tbb::blocked_range<Index>(begin, end, 1024), [&](const tbb::blocked_range<Index>& r) {
-      for (Index f = r.begin(); f != r.end(); ++f) {
-        auto row = contrib.row(f - begin);
-        if (degenerate[f]) {
-          row.setZero();
-          if (residual) {
-            targets.row(f).setZero();
-            grads.row(f).setZero();
-          }
-          continue;
-        }
-        FaceGeometry g;
-        detail::face_geometry(V, F, f, g);
-        Matrix3d J;
-        if (G != nullptr) {
-          J = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(G->row(f).data());
-        } else {
-          J = target_map(g.normal, normals->row(f));  // J ∇φ = M P ∇φ = M ∇φ: ∇φ lies in the plane
-        }
-        const double w = g.area * poisson_scale;
-        for (int s = 0; s < 3; ++s) row.segment<3>(3 * s) = w * (J * g.grad[s]).transpose();
-        if (residual) {
-          const Matrix3d Jt = G != nullptr ? J : Matrix3d(J * (Matrix3d::Identity() - g.normal * g.normal.transpose()));
-          Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(targets.row(f).data()) = Jt;
-          Eigen::Map<Matrix3d> gf(grads.row(f).data());
-          gf << g.grad[0], g.grad[1], g.grad[2];
-        }
+  // J_f e_a and J_f e_b per face (e_a, e_b = p1 − p0, p2 − p0): J_f = G_f, or J*_f = M_f P_f (the
+  // target map after the projection onto the reference plane, P_f e = e). Zero for degenerate
+  // faces, whose entries are zero.
+  if (JE.size != static_cast<std::size_t>(6 * nf)) JE.allocate(static_cast<std::size_t>(6 * nf));
+  tbb::parallel_for(tbb::blocked_range<Index>(0, nf, kGrain), [&](const tbb::blocked_range<Index>& r) {
+    for (Index f = r.begin(); f != r.end(); ++f) {
+      double* out = &JE[6 * f];
+      if (degenerate[f]) {
+        std::fill(out, out + 6, 0.0);
+        continue;
       }
-    });
-    for (Index f = begin; f < end; ++f) {
-      for (int s = 0; s < 3; ++s) {
-        const std::int32_t r = var[F(f, s)];
-        if (r >= 0) B.row(r) += contrib.row(f - begin).segment<3>(3 * s);
+      const Vector3d p0 = V.row(F(f, 0)).transpose(), p1 = V.row(F(f, 1)).transpose(), p2 = V.row(F(f, 2)).transpose();
+      const Vector3d ea = p1 - p0, eb = p2 - p0;
+      if (G != nullptr) {
+        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Gf(G->row(f).data());
+        vec3(out) = Gf * ea;
+        vec3(out + 3) = Gf * eb;
+      } else {
+        const Vector3d N = ea.cross(eb);
+        map_target(N / N.norm(), normals->row(f), ea, eb, out);  // face_geometry's normal
       }
     }
-  }
-  if (residual) {
-    // E_smooth on the misfit: w_e |D_e x_k − τ_k|² with τ_k = ∇g*_{i,k} − R_ij ∇g*_{j,k} adds
-    // w_e D_eᵀ τ_k to the right-hand side (the matrix is the paper's).
-    const double smooth_scale = params.lambda / info.mean_edge_length;
-    const Index ns = static_cast<Index>(smooth_edges.size());
-    struct Contribution {
-      std::array<std::int32_t, 4> vertex;
-      Eigen::Matrix<double, 4, 3> C;
-    };
-    std::vector<Contribution> buffer(static_cast<size_t>(std::min(ns, kBlock)));
-    for (Index begin = 0; begin < ns; begin += kBlock) {
-      const Index end = std::min(ns, begin + kBlock);
-      tbb::parallel_for(tbb::blocked_range<Index>(begin, end, 1024), [&](const tbb::blocked_range<Index>& r) {
-        SmoothElement el;
-        for (Index k = r.begin(); k != r.end(); ++k) {
-          const SmoothEdge& e = smooth_edges[static_cast<size_t>(k)];
-          smooth_element(V, F, e, Eigen::Map<const Matrix3d>(grads.row(e.fi).data()),
-                         Eigen::Map<const Matrix3d>(grads.row(e.fj).data()), el);
-          const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Ji(targets.row(e.fi).data());
-          const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Jj(targets.row(e.fj).data());
-          const Matrix3d T = Ji.transpose() - el.R * Jj.transpose();  // column k: τ_k
-          Contribution& c = buffer[static_cast<size_t>(k - begin)];
-          c.vertex = el.vertex;
-          c.C = (smooth_scale * el.length) * (el.D.transpose() * T);
-        }
-      });
-      for (Index k = begin; k < end; ++k) {
-        const Contribution& c = buffer[static_cast<size_t>(k - begin)];
-        for (int p = 0; p < 4; ++p) {
-          if (c.vertex[p] < 0) continue;
-          const std::int32_t r = var[c.vertex[p]];
-          if (r >= 0) B.row(r) += c.C.row(p);
-        }
+  });
+  if (B.rows() != unknowns || B.cols() != 3) B.resize(unknowns, 3);
+  const double* je = JE.get();
+  const RhsEntry* entries = rhs.get();
+  tbb::parallel_for(tbb::blocked_range<Index>(0, unknowns, kGrain), [&](const tbb::blocked_range<Index>& r) {
+    for (Index row = r.begin(); row != r.end(); ++row) {
+      double b0 = 0.0, b1 = 0.0, b2 = 0.0;
+      for (std::int64_t e = rhs_ptr[row]; e < rhs_ptr[row + 1]; ++e) {
+        const RhsEntry& x = entries[e];
+        const double* j = je + 6 * static_cast<std::size_t>(x.face);
+        b0 += j[0] * x.d1 + j[3] * x.d2;
+        b1 += j[1] * x.d1 + j[4] * x.d2;
+        b2 += j[2] * x.d1 + j[5] * x.d2;
       }
+      B(row, 0) = b0;
+      B(row, 1) = b1;
+      B(row, 2) = b2;
     }
-  }
+  });
   for (const auto& [u, v] : springs) {
     const Eigen::RowVector3d d = spring_weight * (V.row(u) - V.row(v));
     if (var[u] >= 0) B.row(var[u]) += d;
     if (var[v] >= 0) B.row(var[v]) -= d;
   }
   if (!fixed.empty()) B -= coupling * fixed_pos;
-  return B;
+}
+
+RowMatrixX3d PoissonReconstructor::Impl::solve_for(const FaceGradients* G, const Eigen::Ref<const RowMatrixX3d>* normals,
+                                                   const RowMatrixX3d& fixed_pos) const {
+  // The buffers are reused unless another solve holds them.
+  std::unique_lock<std::mutex> lock(scratch_mutex, std::try_to_lock);
+  RawArray<double> own_je;
+  Eigen::MatrixXd own_b;
+  RawArray<double>& JE = lock.owns_lock() ? scratch : own_je;
+  Eigen::MatrixXd& B = lock.owns_lock() ? scratch_b : own_b;
+  rhs_for(G, normals, fixed_pos, JE, B);
+  if (unknowns == 0) return positions(B, fixed_pos);
+  const Eigen::MatrixXd X = solver.solve(B);
+  RowMatrixX3d P = positions(X, fixed_pos);
+  return P;
 }
 
 RowMatrixX3d PoissonReconstructor::Impl::positions(const Eigen::MatrixXd& X, const RowMatrixX3d& fixed_pos) const {
@@ -697,9 +854,7 @@ void check_normals(const Eigen::Ref<const RowMatrixX3d>& N, Index nf, const char
 RowMatrixX3d PoissonReconstructor::solve(const Eigen::Ref<const RowMatrixX3d>& target_normals) const {
   check_normals(target_normals, impl_->ref.num_faces(), "PoissonReconstructor::solve");
   const RowMatrixX3d fixed_pos = impl_->reference_fixed_positions();
-  const Eigen::MatrixXd B = impl_->rhs_for(nullptr, &target_normals, fixed_pos);
-  const Eigen::MatrixXd X = impl_->unknowns > 0 ? impl_->solver.solve(B) : B;
-  return impl_->positions(X, fixed_pos);
+  return impl_->solve_for(nullptr, &target_normals, fixed_pos);
 }
 
 FaceGradients PoissonReconstructor::target_gradients(const Eigen::Ref<const RowMatrixX3d>& target_normals) const {
@@ -746,9 +901,7 @@ RowMatrixX3d PoissonReconstructor::solve_gradients(const FaceGradients& G, const
     throw InvalidInputError("PoissonReconstructor::solve_gradients: expected " + std::to_string(s.fixed.size()) +
                             " finite fixed positions, got " + std::to_string(fixed_positions.rows()));
   }
-  const Eigen::MatrixXd B = s.rhs_for(&G, nullptr, fixed_pos);
-  const Eigen::MatrixXd X = s.unknowns > 0 ? s.solver.solve(B) : B;
-  return s.positions(X, fixed_pos);
+  return s.solve_for(&G, nullptr, fixed_pos);
 }
 
 const std::vector<Index>& PoissonReconstructor::fixed_vertices() const { return impl_->fixed; }
