@@ -110,11 +110,10 @@ struct RawArray {
 inline Vector3d opposite_edge(const RowMatrixX3d& V, const std::int32_t* tri, int k) {
   return V.row(tri[(k + 2) % 3]).transpose() - V.row(tri[(k + 1) % 3]).transpose();
 }
-/// The corner of a non-degenerate face that is neither a nor b.
+/// The corner of a non-degenerate face (three distinct vertices) that is neither a nor b.
 inline int corner_not(const std::int32_t* tri, std::int32_t a, std::int32_t b) {
-  for (int k = 0; k < 3; ++k)
-    if (tri[k] != a && tri[k] != b) return k;
-  return 0;
+  const std::int32_t q = tri[0] ^ tri[1] ^ tri[2] ^ a ^ b;
+  return tri[0] == q ? 0 : tri[1] == q ? 1 : 2;
 }
 inline Eigen::Map<Vector3d> vec3(double* p) { return Eigen::Map<Vector3d>(p); }
 inline Eigen::Map<const Vector3d> vec3(const double* p) { return Eigen::Map<const Vector3d>(p); }
@@ -369,9 +368,11 @@ SparseMatrixd PoissonReconstructor::Impl::assemble(const ProgressCallback& progr
           const std::int32_t ru = var[u];
           nb.clear();
           std::int32_t prev = -1;
+          std::int32_t next_slot = ru >= 0 ? static_cast<std::int32_t>(rhs_ptr[ru]) : -1;
           for (std::int32_t k = vstart[u]; k < vstart[u + 1]; ++k) {
             const std::int32_t c = corners[k], f = c / 3;
-            slot[c] = ru >= 0 ? static_cast<std::int32_t>(rhs_ptr[ru] + per_corner * (k - vstart[u])) : -1;
+            slot[c] = next_slot;
+            if (ru >= 0) next_slot += per_corner;
             if (f == prev) continue;  // the face lists u twice
             prev = f;
             const std::int32_t* t = tri(f);
@@ -452,47 +453,46 @@ SparseMatrixd PoissonReconstructor::Impl::assemble(const ProgressCallback& progr
         continue;
       }
       const Vector3d p[3] = {V.row(t[0]).transpose(), V.row(t[1]).transpose(), V.row(t[2]).transpose()};
-      Vector3d edge[3], inc[3];
-      double length[3];
-      for (int k = 0; k < 3; ++k) {
-        edge[k] = p[(k + 2) % 3] - p[(k + 1) % 3];
-        length[k] = edge[k].norm();
-      }
+      const Vector3d edge[3] = {p[2] - p[1], p[0] - p[2], p[1] - p[0]};  // e_k: opposite corner k
+      const double length[3] = {edge[0].norm(), edge[1].norm(), edge[2].norm()};
       const Vector3d N = edge[2].cross(-edge[1]);  // face_geometry's
-      const double NN = N.squaredNorm();
+      const double NN = N.squaredNorm(), norm_n = std::sqrt(NN), inv_n = 1.0 / norm_n;
       const Vector3d s = N / NN;  // n / 2A: ∇φ_k = s × e_k
       const Vector3d grad1 = s.cross(edge[1]), grad2 = s.cross(edge[2]);
-      double W = 0.5 * std::sqrt(NN) * poisson_scale;  // A_f / Ā, plus each E_smooth edge's c_e
-      for (int k = 0; smooth_on && k < 3; ++k)
-        if (across[3 * f + k] >= 0) W += smooth_scale * length[k];
-      for (int k = 0; k < 3; ++k) inc[k] = W * s.cross(edge[k]);
+      const std::int32_t* fo = smooth_on ? &across[3 * f] : nullptr;
+      double W = 0.5 * norm_n * poisson_scale;  // A_f / Ā, plus each E_smooth edge's c_e
+      if (smooth_on)
+        for (int k = 0; k < 3; ++k)
+          if (fo[k] >= 0) W += smooth_scale * length[k];
+      Vector3d inc[3] = {W * s.cross(edge[0]), W * s.cross(edge[1]), W * s.cross(edge[2])};
       auto entry = [&](const Vector3d& g) { return RhsEntry{grad1.dot(g), grad2.dot(g), face}; };
-      for (int k = 0; smooth_on && k < 3; ++k) {
-        const std::int32_t fo = across[3 * f + k];
-        if (fo < 0) continue;
-        const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-        const std::int32_t* to = tri(fo);
+      // Across edge k = (a, b) = corners (k1, k2): the frame at a, u along the edge to b, h
+      // towards f's corner k (in-plane, unit); the unfolded q~ = a + x u + y h, y < 0.
+      auto unfold = [&](int k, int k1, int k2) {
+        const std::int32_t* to = tri(fo[k]);
         const int ko = corner_not(to, t[k1], t[k2]);
-        // In-plane frame at a = corner k1: u along the edge to b, h towards f's corner k; the
-        // unfolded q~ = a + x u + y h, y < 0.
         const double L = length[k], inv_l = 1.0 / L, cs = smooth_scale * L;
         const Vector3d u = inv_l * edge[k];
-        Vector3d h = p[k] - p[k1];
-        h -= h.dot(u) * u;
-        h *= 1.0 / h.norm();
+        const Vector3d h = inv_n * N.cross(u);
         const Vector3d d = V.row(to[ko]).transpose() - p[k1];
         const double x = d.dot(u);
         const double inv_y = -1.0 / (d - x * u).norm();
         // Hat gradients of (a, b, q~) = (0, 0), (L, 0), (x, y) in the frame (u, h).
-        inc[k1] += cs * (inv_l * u - ((x - L) * inv_l * inv_y) * h);
-        inc[k2] -= cs * (inv_l * u - (x * inv_l * inv_y) * h);
-        const std::int32_t e = slot[3 * static_cast<std::size_t>(fo) + ko];
+        const double ly = inv_l * inv_y;
+        inc[k1] += cs * (inv_l * u - ((x - L) * ly) * h);
+        inc[k2] -= cs * (inv_l * u - (x * ly) * h);
+        const std::int32_t e = slot[3 * static_cast<std::size_t>(fo[k]) + ko];
         if (e >= 0) rhs[e + 1] = entry((-cs * inv_y) * h);  // −c_e ∇φ~_q'
+      };
+      if (smooth_on) {
+        if (fo[0] >= 0) unfold(0, 1, 2);
+        if (fo[1] >= 0) unfold(1, 2, 0);
+        if (fo[2] >= 0) unfold(2, 0, 1);
       }
       for (int k = 0; k < 3; ++k) {
         if (own[k] < 0) continue;
         rhs[own[k]] = entry(inc[k]);
-        if (smooth_on && across[3 * f + k] < 0) rhs[own[k] + 1] = {0.0, 0.0, face};  // nothing across
+        if (smooth_on && fo[k] < 0) rhs[own[k] + 1] = {0.0, 0.0, face};  // nothing across
       }
     }
   });
@@ -540,24 +540,37 @@ SparseMatrixd PoissonReconstructor::Impl::assemble(const ProgressCallback& progr
       int n = 1;
       row[0] = static_cast<std::int32_t>(rv);
       sum[0] = 0.0;
-      for (std::int64_t e = rhs_ptr[rv]; e < rhs_ptr[rv + 1]; ++e) {
+      auto add = [&](std::int32_t ru, double x) {
+        if (ru == rv) {
+          sum[0] += x;
+        } else if (ru > rv) {
+          int p = 1;
+          while (p < n && row[p] != ru) ++p;
+          if (p == n) {
+            row[n] = ru;
+            sum[n++] = 0.0;
+          }
+          sum[p] += x;
+        }
+      };
+      // Per corner: its own face's entry, then (E_smooth) the one across, whose face shares two
+      // corners with the own face's: merged first, so one search per row and corner.
+      for (std::int64_t e = rhs_ptr[rv]; e < rhs_ptr[rv + 1]; e += per_corner) {
         const RhsEntry& x = rhs[e];
         const std::int32_t* fv = &fvar[3 * static_cast<std::size_t>(x.face)];
-        const double d[3] = {-x.d1 - x.d2, x.d1, x.d2};
-        for (int j = 0; j < 3; ++j) {
-          const std::int32_t ru = fv[j];
-          if (ru == rv) {
-            sum[0] += d[j];
-          } else if (ru > rv) {
-            int p = 1;
-            while (p < n && row[p] != ru) ++p;
-            if (p == n) {
-              row[n] = ru;
-              sum[n++] = 0.0;
-            }
-            sum[p] += d[j];
+        double d[3] = {-x.d1 - x.d2, x.d1, x.d2};
+        if (per_corner == 2 && rhs[e + 1].face != x.face) {  // a face across (no placeholder)
+          const RhsEntry& y = rhs[e + 1];
+          const std::int32_t* gv = &fvar[3 * static_cast<std::size_t>(y.face)];
+          const double g[3] = {-y.d1 - y.d2, y.d1, y.d2};
+          for (int j = 0; j < 3; ++j) {
+            const std::int32_t ru = gv[j];
+            const int k = ru == fv[0] ? 0 : ru == fv[1] ? 1 : ru == fv[2] ? 2 : -1;
+            if (k >= 0) d[k] += g[j];
+            else add(ru, g[j]);
           }
         }
+        for (int j = 0; j < 3; ++j) add(fv[j], d[j]);
       }
       const int start = outer[rv];
       if (n > outer[rv + 1] - start) {
@@ -792,9 +805,7 @@ RowMatrixX3d PoissonReconstructor::Impl::solve_for(const FaceGradients* G, const
   Eigen::MatrixXd& B = lock.owns_lock() ? scratch_b : own_b;
   rhs_for(G, normals, fixed_pos, JE, B);
   if (unknowns == 0) return positions(B, fixed_pos);
-  const Eigen::MatrixXd X = solver.solve(B);
-  RowMatrixX3d P = positions(X, fixed_pos);
-  return P;
+  return positions(solver.solve(B), fixed_pos);
 }
 
 RowMatrixX3d PoissonReconstructor::Impl::positions(const Eigen::MatrixXd& X, const RowMatrixX3d& fixed_pos) const {
