@@ -302,7 +302,11 @@ TEST(PoissonReconstructorReference, HardMeshCasesAgreeWithTheDirectAssembly) {
     ASSERT_EQ(probe.info().isolated_vertices, 1);
     ASSERT_EQ(probe.info().components, 4);
   }
-  const RowMatrixX3d N = perturbed(m, 0.4, 5);
+  // Small turns, and large ones (beyond kProject's 60°, some back-facing, some zero targets).
+  const RowMatrixX3d small = perturbed(m, 0.4, 5);
+  RowMatrixX3d large = perturbed(m, 2.0, 6);
+  large.row(3).setZero();
+  large.row(40).setZero();
   for (SmoothTerm term : {SmoothTerm::kResidual, SmoothTerm::kPaper}) {
     for (double lambda : {0.0, 0.5, 2.0}) {
       for (TargetMode mode : {TargetMode::kProject, TargetMode::kRotate}) {
@@ -311,9 +315,12 @@ TEST(PoissonReconstructorReference, HardMeshCasesAgreeWithTheDirectAssembly) {
         p.smooth_term = term;
         p.target = mode;
         const PoissonReconstructor rec(m, p);
-        const RowMatrixX3d X = rec.solve(N);
-        const RowMatrixX3d R = reference_solve(m, p, rec.target_gradients(N), {}, RowMatrixX3d());
-        EXPECT_LT(rel_diff(X, R, m), kAgree) << to_string(term) << ", lambda " << lambda << ", " << to_string(mode);
+        for (const RowMatrixX3d* N : {&small, static_cast<const RowMatrixX3d*>(&large)}) {
+          const RowMatrixX3d X = rec.solve(*N);
+          const RowMatrixX3d R = reference_solve(m, p, rec.target_gradients(*N), {}, RowMatrixX3d());
+          EXPECT_LT(rel_diff(X, R, m), kAgree)
+              << to_string(term) << ", lambda " << lambda << ", " << to_string(mode) << (N == &small ? ", small" : ", large");
+        }
       }
     }
   }
