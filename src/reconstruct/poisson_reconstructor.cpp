@@ -184,7 +184,7 @@ struct PoissonReconstructor::Impl {
                          const RowMatrixX3d& fixed_pos) const;
   RowMatrixX3d positions(const Eigen::MatrixXd& X, const RowMatrixX3d& fixed_pos) const;
   Matrix3d target_map(const Vector3d& n, const Eigen::RowVector3d& target) const;
-  /// target_map(n, target) applied to x1, x2 (to out[0..3), out[3..6)), without forming the matrix.
+  /// target_map(n, target) applied to x1, x2 ⊥ n (to out[0..3), out[3..6)), without forming the matrix.
   void map_target(const Vector3d& n, const Eigen::RowVector3d& target, const Vector3d& x1, const Vector3d& x2,
                   double* out) const;
   RowMatrixX3d reference_fixed_positions() const {
@@ -720,6 +720,15 @@ void PoissonReconstructor::Impl::map_target(const Vector3d& n, const Eigen::RowV
   if (len > 0.0) {  // else no target: keep the face as it is
     const Vector3d m = target.transpose() / len;
     const double c = n.dot(m);
+    if (params.target == TargetMode::kProject && c >= kProjectMinScale) {
+      // target_map is then the orthogonal projection onto the target plane (for in-plane x: the
+      // rotation about a = n × m / |n × m| takes x = α a + β n × a to α a + β m × a, and the
+      // shrink by c across a leaves α a + β c m × a = x − m (m · x)).
+      for (Vector3d& x : y) x -= m.dot(x) * m;
+      vec3(out) = y[0];
+      vec3(out + 3) = y[1];
+      return;
+    }
     if (c < -1.0 + 1e-10) {  // minimal_rotation's half turn
       const Vector3d a = detail::any_perpendicular(n);
       for (Vector3d& x : y) x = 2.0 * a.dot(x) * a - x;
