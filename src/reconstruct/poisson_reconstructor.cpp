@@ -689,6 +689,7 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
   const Index nv = V.rows();
   SparseMatrixd A = assemble(progress);
   info.assemble_s = seconds_since(t_assemble);
+
   if (unknowns == 0) {
     info.solver = solver.info();
     return;
@@ -721,29 +722,27 @@ void PoissonReconstructor::Impl::map_target(const Vector3d& n, const Eigen::RowV
     const Vector3d m = target.transpose() / len;
     const double c = n.dot(m);
     if (params.target == TargetMode::kProject && c >= kProjectMinScale) {
-      // target_map is then the orthogonal projection onto the target plane (for in-plane x: the
+      // target_map is then the orthogonal projection onto the target plane: for in-plane x, the
       // rotation about a = n × m / |n × m| takes x = α a + β n × a to α a + β m × a, and the
-      // shrink by c across a leaves α a + β c m × a = x − m (m · x)).
+      // shrink by c across a leaves α a + β c m × a = x − m (m · x).
       for (Vector3d& x : y) x -= m.dot(x) * m;
-      vec3(out) = y[0];
-      vec3(out + 3) = y[1];
-      return;
-    }
-    if (c < -1.0 + 1e-10) {  // minimal_rotation's half turn
-      const Vector3d a = detail::any_perpendicular(n);
-      for (Vector3d& x : y) x = 2.0 * a.dot(x) * a - x;
-    } else {  // Rodrigues, as minimal_rotation: x + v × x + v × (v × x) / (1 + c)
-      const Vector3d v = n.cross(m);
-      const double k = 1.0 / (1.0 + c);
-      for (Vector3d& x : y) {
-        const Vector3d vx = v.cross(x);
-        x += vx + k * v.cross(vx);
+    } else {
+      if (c < -1.0 + 1e-10) {  // minimal_rotation's half turn
+        const Vector3d a = detail::any_perpendicular(n);
+        for (Vector3d& x : y) x = 2.0 * a.dot(x) * a - x;
+      } else {  // Rodrigues, as minimal_rotation: x + v × x + v × (v × x) / (1 + c)
+        const Vector3d v = n.cross(m);
+        const double k = 1.0 / (1.0 + c);
+        for (Vector3d& x : y) {
+          const Vector3d vx = v.cross(x);
+          x += vx + k * v.cross(vx);
+        }
       }
-    }
-    if (params.target == TargetMode::kProject) {  // target_map's shrink across the rotation axis
-      const double s = c >= kProjectMinScale ? c : std::min(1.0, 2.0 * kProjectMinScale - c);
-      const Vector3d w = m.cross(detail::rotation_axis(n, m));
-      for (Vector3d& x : y) x -= ((1.0 - s) * w.dot(x)) * w;
+      if (params.target == TargetMode::kProject) {  // target_map's shrink across the rotation axis
+        const double s = std::min(1.0, 2.0 * kProjectMinScale - c);
+        const Vector3d w = m.cross(detail::rotation_axis(n, m));
+        for (Vector3d& x : y) x -= ((1.0 - s) * w.dot(x)) * w;
+      }
     }
   }
   vec3(out) = y[0];
