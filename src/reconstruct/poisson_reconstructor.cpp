@@ -118,17 +118,6 @@ inline int corner_not(const std::int32_t* tri, std::int32_t a, std::int32_t b) {
 inline Eigen::Map<Vector3d> vec3(double* p) { return Eigen::Map<Vector3d>(p); }
 inline Eigen::Map<const Vector3d> vec3(const double* p) { return Eigen::Map<const Vector3d>(p); }
 
-/// Sorts a short list in place, stable (insertion sort: the lists here have a few dozen entries).
-template <class T, class Key>
-void small_stable_sort(std::vector<T>& x, Key key) {
-  for (std::size_t i = 1; i < x.size(); ++i) {
-    T t = x[i];
-    std::size_t j = i;
-    for (; j > 0 && key(x[j - 1]) > key(t); --j) x[j] = x[j - 1];
-    x[j] = t;
-  }
-}
-
 /// One term of a vertex's row (PoissonReconstructor::Impl::rhs): J_face applied to an in-plane
 /// vector g of that face, kept as d1, d2 = ∇φ_1 · g, ∇φ_2 · g, since then g = d1 (p1 − p0) +
 /// d2 (p2 − p0) (Σ_u p_u ∇φ_uᵀ is the projector onto the plane) and the term's matrix entries for
@@ -363,10 +352,12 @@ SparseMatrixd PoissonReconstructor::Impl::assemble(const ProgressCallback& progr
   const EdgeSums edge_sums = tbb::parallel_deterministic_reduce(
       tbb::blocked_range<Index>(0, nv, kGrain), EdgeSums{},
       [&](const tbb::blocked_range<Index>& r, EdgeSums s) {
-        std::vector<std::array<std::int32_t, 2>> nb;  // (w, face), faces ascending
+        std::vector<std::uint64_t> keys;  // (w << 32 | face): sorted, by w, then faces ascending
         for (Index u = r.begin(); u != r.end(); ++u) {
           const std::int32_t ru = var[u];
-          nb.clear();
+          keys.resize(static_cast<std::size_t>(2 * (vstart[u + 1] - vstart[u])));
+          std::uint64_t* key = keys.data();
+          std::size_t n = 0;
           std::int32_t prev = -1;
           std::int32_t next_slot = ru >= 0 ? static_cast<std::int32_t>(rhs_ptr[ru]) : -1;
           for (std::int32_t k = vstart[u]; k < vstart[u + 1]; ++k) {
@@ -379,21 +370,26 @@ SparseMatrixd PoissonReconstructor::Impl::assemble(const ProgressCallback& progr
             for (int j = 0; j < 3; ++j) {
               const std::int32_t w = t[j];
               if (w <= u || (j > 0 && t[j - 1] == w) || (j == 2 && t[0] == w)) continue;
-              nb.push_back({w, f});
+              key[n++] = static_cast<std::uint64_t>(w) << 32 | static_cast<std::uint32_t>(f);
             }
           }
-          small_stable_sort(nb, [](const std::array<std::int32_t, 2>& x) { return x[0]; });
+          for (std::size_t i = 1; i < n; ++i) {  // insertion sort: a handful each
+            const std::uint64_t x = key[i];
+            std::size_t j = i;
+            for (; j > 0 && key[j - 1] > x; --j) key[j] = key[j - 1];
+            key[j] = x;
+          }
           std::int32_t rows = 1;
-          for (std::size_t i = 0; i < nb.size();) {
+          for (std::size_t i = 0; i < n;) {
             std::size_t j = i + 1;
-            while (j < nb.size() && nb[j][0] == nb[i][0]) ++j;
-            const std::int32_t w = nb[i][0];
+            while (j < n && key[j] >> 32 == key[i] >> 32) ++j;
+            const std::int32_t w = static_cast<std::int32_t>(key[i] >> 32);
             rows += var[w] >= 0;
             ++s.edges;
             s.length += (V.row(u) - V.row(w)).norm();
             if (j - i > 2) ++s.nonmanifold;
             if (j - i == 2 && smooth_on) {
-              const std::int32_t fi = nb[i][1], fj = nb[i + 1][1];
+              const std::int32_t fi = static_cast<std::int32_t>(key[i] & 0xffffffffu), fj = static_cast<std::int32_t>(key[i + 1] & 0xffffffffu);
               if (fi != fj && !degenerate[fi] && !degenerate[fj]) {
                 const std::int32_t uu = static_cast<std::int32_t>(u);
                 const int ki = corner_not(tri(fi), uu, w), kj = corner_not(tri(fj), uu, w);
