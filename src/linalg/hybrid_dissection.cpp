@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <mutex>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 
 #include "rgnf/errors.h"
 #include "rgnf/linalg/spd_solver.h"
+#include "linalg/dissection.h"
 
 #ifdef RGNF_WITH_METIS
 #include <metis.h>
@@ -26,7 +28,7 @@ struct Dissection {
   Dissection(const RowMatrixX3d& p, Index min_part) : points(p), metis_min_part(min_part) {}
   const RowMatrixX3d& points;
   Index metis_min_part;
-  std::vector<int> xadj, adj;  // symmetric adjacency, diagonal dropped
+  detail::Graph graph;         // symmetric adjacency, diagonal dropped
   std::vector<int> owner;      // part id of each vertex
   std::vector<int> local;      // index within its part
   std::vector<int> perm;
@@ -35,25 +37,25 @@ struct Dissection {
   int owner_of(int v) { return std::atomic_ref<int>(owner[v]).load(std::memory_order_relaxed); }
   void set_owner(int v, int id) { std::atomic_ref<int>(owner[v]).store(id, std::memory_order_relaxed); }
 
-  /// The part's own adjacency in local indices (CSR).
-  void subgraph(const std::vector<int>& verts, int id, std::vector<int>& x, std::vector<int>& a) {
+  /// The part's own adjacency in local indices.
+  detail::Graph subgraph(const std::vector<int>& verts, int id) {
     const int n = static_cast<int>(verts.size());
     for (int i = 0; i < n; ++i) local[verts[i]] = i;
-    x.assign(static_cast<size_t>(n) + 1, 0);
-    a.clear();
+    detail::Graph sub;
+    sub.xadj.assign(static_cast<size_t>(n) + 1, 0);
     for (int i = 0; i < n; ++i) {
       const int v = verts[i];
-      for (int k = xadj[v]; k < xadj[v + 1]; ++k)
-        if (owner_of(adj[k]) == id) a.push_back(local[adj[k]]);
-      x[i + 1] = static_cast<int>(a.size());
+      for (int k = graph.xadj[v]; k < graph.xadj[v + 1]; ++k)
+        if (owner_of(graph.adj[k]) == id) sub.adj.push_back(local[graph.adj[k]]);
+      sub.xadj[i + 1] = static_cast<int>(sub.adj.size());
     }
+    return sub;
   }
 
   /// Orders verts (all owned by `id`) into perm[out, out + verts.size()).
   void order(const std::vector<int>& verts, int id, Index out) {
     const int n = static_cast<int>(verts.size());
-    std::vector<int> x, a;
-    subgraph(verts, id, x, a);
+    detail::Graph sub = subgraph(verts, id);
 #ifdef RGNF_WITH_METIS
     if (n >= metis_min_part) {
       idx_t nv = n, sep_size = 0;
@@ -61,21 +63,19 @@ struct Dissection {
       idx_t options[METIS_NOPTIONS];
       METIS_SetDefaultOptions(options);
       int status = METIS_ERROR;
-      if (!a.empty()) {
+      if (!sub.adj.empty()) {
         // METIS keeps its random state in a global, seeded at each call: one call at a time keeps
         // the result independent of the thread count (the geometric parts still run concurrently).
         static std::mutex metis_mutex;
         const std::lock_guard lock(metis_mutex);
-        status = METIS_ComputeVertexSeparator(&nv, x.data(), a.data(), nullptr, options, &sep_size, where.data());
+        status = METIS_ComputeVertexSeparator(&nv, sub.xadj.data(), sub.adj.data(), nullptr, options, &sep_size,
+                                              where.data());
       }
       if (status == METIS_OK) {
         std::vector<int> side[3];
         for (int i = 0; i < n; ++i) side[std::clamp<idx_t>(where[i], 0, 2)].push_back(verts[i]);
         if (!side[0].empty() && !side[1].empty()) {
-          x.clear();
-          x.shrink_to_fit();
-          a.clear();
-          a.shrink_to_fit();
+          sub = detail::Graph();  // freed before the halves recurse
           // Layout [side 0][side 1][separator]: the separator is eliminated last.
           const int id0 = next_id.fetch_add(2), id1 = id0 + 1;
           for (int v : side[0]) set_owner(v, id0);
@@ -90,25 +90,9 @@ struct Dissection {
     }
 #endif
     // Geometric dissection of the part (also where METIS found no balanced separator).
-    SparseMatrixd S(n, n);
-    {
-      std::vector<int> outer(static_cast<size_t>(n) + 1, 0), inner;
-      inner.reserve(static_cast<size_t>(n) + a.size() / 2);
-      for (int i = 0; i < n; ++i) {
-        inner.push_back(i);
-        for (int k = x[i]; k < x[i + 1]; ++k)
-          if (a[k] > i) inner.push_back(a[k]);
-        std::sort(inner.begin() + outer[i] + 1, inner.end());
-        outer[i + 1] = static_cast<int>(inner.size());
-      }
-      S.resizeNonZeros(static_cast<Index>(inner.size()));
-      std::copy(outer.begin(), outer.end(), S.outerIndexPtr());
-      std::copy(inner.begin(), inner.end(), S.innerIndexPtr());
-      std::fill(S.valuePtr(), S.valuePtr() + inner.size(), 1.0);
-    }
     RowMatrixX3d P(n, 3);
     for (int i = 0; i < n; ++i) P.row(i) = points.row(verts[i]);
-    const std::vector<int> p = geometric_nested_dissection(S, P);
+    const std::vector<int> p = detail::geometric_dissection(sub, P);
     for (int i = 0; i < n; ++i) perm[out + i] = verts[p[i]];
   }
 };
@@ -122,33 +106,13 @@ std::vector<int> hybrid_nested_dissection(const SparseMatrixd& A, const RowMatri
                             std::to_string(n) + " unknowns");
   }
   Dissection d(points, std::max<Index>(metis_min_part, 2));
-  d.xadj.assign(static_cast<size_t>(n) + 1, 0);
-  const int* outer = A.outerIndexPtr();
-  const int* inner = A.innerIndexPtr();
-  for (Index c = 0; c < n; ++c)
-    for (int k = outer[c]; k < outer[c + 1]; ++k)
-      if (inner[k] != c) {
-        ++d.xadj[inner[k] + 1];
-        ++d.xadj[c + 1];
-      }
-  for (Index v = 0; v < n; ++v) d.xadj[v + 1] += d.xadj[v];
-  d.adj.resize(static_cast<size_t>(d.xadj[n]));
-  {
-    std::vector<int> fill(d.xadj.begin(), d.xadj.end() - 1);
-    for (Index c = 0; c < n; ++c)
-      for (int k = outer[c]; k < outer[c + 1]; ++k)
-        if (inner[k] != c) {
-          d.adj[fill[inner[k]]++] = static_cast<int>(c);
-          d.adj[fill[c]++] = inner[k];
-        }
-  }
-  d.owner.assign(static_cast<size_t>(n), 0);
+  d.graph = detail::symmetric_adjacency(A);
+  const int id = d.next_id.fetch_add(1);
+  d.owner.assign(static_cast<size_t>(n), id);
   d.local.assign(static_cast<size_t>(n), 0);
   d.perm.resize(static_cast<size_t>(n));
   std::vector<int> all(static_cast<size_t>(n));
-  for (Index v = 0; v < n; ++v) all[v] = static_cast<int>(v);
-  const int id = d.next_id.fetch_add(1);
-  std::fill(d.owner.begin(), d.owner.end(), id);
+  std::iota(all.begin(), all.end(), 0);
   if (n > 0) d.order(all, id, 0);
   return std::move(d.perm);
 }

@@ -9,6 +9,7 @@
 
 #include "rgnf/errors.h"
 #include "rgnf/linalg/spd_solver.h"
+#include "linalg/dissection.h"
 
 namespace rgnf {
 namespace {
@@ -39,36 +40,47 @@ struct Key {
 };
 }  // namespace
 
-std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMatrixX3d& points, Index leaf_size) {
+namespace detail {
+
+Graph symmetric_adjacency(const SparseMatrixd& A) {
   const Index n = A.rows();
-  if (points.rows() != n) {
-    throw InvalidInputError("geometric_nested_dissection: " + std::to_string(points.rows()) + " points for " +
-                            std::to_string(n) + " unknowns");
-  }
-  leaf_size = std::max<Index>(leaf_size, 1);
-  // Symmetric adjacency (CSR) from the lower triangle's pattern, diagonal dropped.
-  std::vector<int> deg(static_cast<size_t>(n) + 1, 0);
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  Graph g;
+  g.xadj.assign(static_cast<size_t>(n) + 1, 0);
   for (Index c = 0; c < n; ++c)
-    for (int k = A.outerIndexPtr()[c]; k < A.outerIndexPtr()[c + 1]; ++k) {
-      const int r = A.innerIndexPtr()[k];
-      if (r != c) {
-        ++deg[r + 1];
-        ++deg[c + 1];
+    for (int k = outer[c]; k < outer[c + 1]; ++k)
+      if (inner[k] != c) {
+        ++g.xadj[inner[k] + 1];
+        ++g.xadj[c + 1];
       }
-    }
-  for (Index v = 0; v < n; ++v) deg[v + 1] += deg[v];
-  std::vector<int> adj(static_cast<size_t>(deg[n]));
-  {
-    std::vector<int> fill(deg.begin(), deg.end() - 1);
-    for (Index c = 0; c < n; ++c)
-      for (int k = A.outerIndexPtr()[c]; k < A.outerIndexPtr()[c + 1]; ++k) {
-        const int r = A.innerIndexPtr()[k];
-        if (r != c) {
-          adj[fill[r]++] = static_cast<int>(c);
-          adj[fill[c]++] = r;
-        }
+  for (Index v = 0; v < n; ++v) g.xadj[v + 1] += g.xadj[v];
+  g.adj.resize(static_cast<size_t>(g.xadj[n]));
+  std::vector<int> fill(g.xadj.begin(), g.xadj.end() - 1);
+  for (Index c = 0; c < n; ++c)
+    for (int k = outer[c]; k < outer[c + 1]; ++k)
+      if (inner[k] != c) {
+        g.adj[fill[inner[k]]++] = static_cast<int>(c);
+        g.adj[fill[c]++] = inner[k];
       }
+  return g;
+}
+
+}  // namespace detail
+
+std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMatrixX3d& points, Index leaf_size) {
+  if (points.rows() != A.rows()) {
+    throw InvalidInputError("geometric_nested_dissection: " + std::to_string(points.rows()) + " points for " +
+                            std::to_string(A.rows()) + " unknowns");
   }
+  return detail::geometric_dissection(detail::symmetric_adjacency(A), points, leaf_size);
+}
+
+std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d& points, Index leaf_size) {
+  const Index n = points.rows();
+  leaf_size = std::max<Index>(leaf_size, 1);
+  const std::vector<int>& deg = g.xadj;
+  const std::vector<int>& adj = g.adj;
 
   // Per vertex: float coordinates and the farthest reach of a matrix neighbour (slightly enlarged
   // for rounding). A vertex can have a neighbour across a plane c · d = t only if |c · d - t| <=
