@@ -388,8 +388,7 @@ SolverStatus SpdSolver::analyse_pattern(const SparseMatrixd& A, const std::vecto
     s.free_factor();
     cholmod_sparse view = Impl::view(A);
     const SingleThreadedKernels single_threaded;  // METIS/AMD run inside; CHOLMOD may start OpenMP teams
-    const bool given = s.ordering == SpdOrdering::kGeometric || s.ordering == SpdOrdering::kNested;
-    if (given) {
+    if (takes_permutation(s.ordering)) {
       if (static_cast<Index>(perm.size()) != A.rows()) {
         s.fail(SolverStatus::kInvalidInput, "analyse_pattern: the given permutation has " + std::to_string(perm.size()) +
                                                 " entries for " + std::to_string(A.rows()) + " rows");

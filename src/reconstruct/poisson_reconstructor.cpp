@@ -692,8 +692,7 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
   }
   detail::report_progress(progress, 0.1, "analyse");
   std::vector<int> perm;
-  const bool given = params.ordering == SpdOrdering::kGeometric || params.ordering == SpdOrdering::kNested;
-  if (solver.info().backend == SpdBackend::kCholmod && given) {
+  if (solver.info().backend == SpdBackend::kCholmod && takes_permutation(params.ordering)) {
     RowMatrixX3d points(unknowns, 3);
     for (Index v = 0; v < nv; ++v)
       if (var[v] >= 0) points.row(var[v]) = V.row(v);

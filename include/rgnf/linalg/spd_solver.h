@@ -44,6 +44,10 @@ enum class SpdOrdering {
   /// of PoissonReconstructor.
   kNested,
 };
+/// True for the orderings whose permutation the caller computes and passes to analyse_pattern.
+constexpr bool takes_permutation(SpdOrdering ordering) {
+  return ordering == SpdOrdering::kGeometric || ordering == SpdOrdering::kNested;
+}
 /// "auto", "amd", "metis", "geometric", "nested".
 std::string_view to_string(SpdOrdering ordering);
 /// Parses those names. \throw InvalidInputError
