@@ -713,37 +713,19 @@ void PoissonReconstructor::Impl::build(const ProgressCallback& progress) {
 
 void PoissonReconstructor::Impl::map_target(const Vector3d& n, const Eigen::RowVector3d& target, const Vector3d& x1,
                                             const Vector3d& x2, double* out) const {
-  Vector3d y[2] = {x1, x2};
   const double len = target.norm();
-  if (len > 0.0) {  // else no target: keep the face as it is
-    const Vector3d m = target.transpose() / len;
-    const double c = n.dot(m);
-    if (params.target == TargetMode::kProject && c >= kProjectMinScale) {
-      // target_map is then the orthogonal projection onto the target plane: for in-plane x, the
-      // rotation about a = n × m / |n × m| takes x = α a + β n × a to α a + β m × a, and the
-      // shrink by c across a leaves α a + β c m × a = x − m (m · x).
-      for (Vector3d& x : y) x -= m.dot(x) * m;
-    } else {
-      if (c < -1.0 + 1e-10) {  // minimal_rotation's half turn
-        const Vector3d a = detail::any_perpendicular(n);
-        for (Vector3d& x : y) x = 2.0 * a.dot(x) * a - x;
-      } else {  // Rodrigues, as minimal_rotation: x + v × x + v × (v × x) / (1 + c)
-        const Vector3d v = n.cross(m);
-        const double k = 1.0 / (1.0 + c);
-        for (Vector3d& x : y) {
-          const Vector3d vx = v.cross(x);
-          x += vx + k * v.cross(vx);
-        }
-      }
-      if (params.target == TargetMode::kProject) {  // target_map's shrink across the rotation axis
-        const double s = std::min(1.0, 2.0 * kProjectMinScale - c);
-        const Vector3d w = m.cross(detail::rotation_axis(n, m));
-        for (Vector3d& x : y) x -= ((1.0 - s) * w.dot(x)) * w;
-      }
-    }
+  const Vector3d m = len > 0.0 ? Vector3d(target.transpose() / len) : n;
+  if (len > 0.0 && params.target == TargetMode::kProject && n.dot(m) >= kProjectMinScale) {
+    // target_map is then the orthogonal projection onto the target plane: for in-plane x, the
+    // rotation about a = n × m / |n × m| takes x = α a + β n × a to α a + β m × a, and the
+    // shrink by c across a leaves α a + β c m × a = x − m (m · x). The common case, kept cheap.
+    vec3(out) = x1 - m.dot(x1) * m;
+    vec3(out + 3) = x2 - m.dot(x2) * m;
+    return;
   }
-  vec3(out) = y[0];
-  vec3(out + 3) = y[1];
+  const Matrix3d M = target_map(n, target);
+  vec3(out) = M * x1;
+  vec3(out + 3) = M * x2;
 }
 
 void PoissonReconstructor::Impl::rhs_for(const FaceGradients* G, const Eigen::Ref<const RowMatrixX3d>* normals,
