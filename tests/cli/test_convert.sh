@@ -3,24 +3,12 @@
 # one stderr line on failure, no output (and no temporary) file after a failure, input never
 # overwritten.
 #   bash test_convert.sh <rgnf binary> <shared dir>
-set -u
-RGNF=$(realpath "$1")
-SHARED=$2
 HERE=$(cd "$(dirname "$0")" && pwd)
+source "$HERE/common.sh"
 DATA="$HERE/../data"
-WORK=$(mktemp -d)
-trap 'rm -rf "$WORK"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-run() {
-  "$RGNF" "$@" >"$WORK/out" 2>"$WORK/err"
-  rc=$?
-  err=$(cat "$WORK/err")
-}
-
-# expect_error CODE SUBSTRING OUTPUT ARGS...: exit code, one stderr line with SUBSTRING, OUTPUT absent,
-# no temporary file left in OUTPUT's folder.
+# expect_error CODE SUBSTRING OUTPUT ARGS... (replaces common.sh's): exit code, one stderr line with
+# SUBSTRING, OUTPUT absent, no temporary file left in OUTPUT's folder.
 expect_error() {
   local code=$1 sub=$2 output=$3
   shift 3
@@ -104,8 +92,4 @@ expect_error 2 "refusing to overwrite the input" "" convert "$SRC" "$WORK/link.o
 [ "$(md5sum <"$SRC")" = "$before" ] || fail "the input was changed"
 [ -L "$WORK/link.obj" ] || fail "the symlink to the input was replaced"
 
-if [ "$fails" -ne 0 ]; then
-  echo "test_convert: $fails failures"
-  exit 1
-fi
-echo "test_convert: all passed"
+finish
