@@ -113,35 +113,35 @@ void timing_table(const std::vector<TimingRow>& rows, rgnf::Index filter_max_fac
 }
 
 void flip_table(const std::vector<std::string>& meshes) {
-  std::printf("\nFlipped faces (new normal · target < 0), σr = 0.3, 5 iterations; %% of faces in brackets.\n\n");
-  std::printf("| Model | N_f | σs | Sun et al. 2007 (20 it.) | rotate λ=0 | rotate λ=0.5 | project λ=0 | project λ=0.5 |\n");
+  std::printf("\nFlipped faces (new normal · target < 0), σr = 0.3, 5 iterations, default update (project targets,\n"
+              "residual E_smooth); Eq. 2's minimiser, then after the flip repair (the default); %% of faces in brackets.\n\n");
+  std::printf("| Model | N_f | σs | Sun et al. 2007 (20 it.) | λ=0 | λ=0.5 | λ=0 repaired | λ=0.5 repaired |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const std::string& file : meshes) {
     const rgnf::TriMesh mesh = load(file);
     std::vector<rgnf::PoissonReconstructor> recs;
-    for (rgnf::TargetMode mode : {rgnf::TargetMode::kRotate, rgnf::TargetMode::kProject}) {
-      for (double lambda : {0.0, 0.5}) {
-        rgnf::ReconstructParams p;
-        p.lambda = lambda;
-        p.target = mode;
-        recs.emplace_back(mesh, p);
-      }
+    for (double lambda : {0.0, 0.5}) {
+      rgnf::ReconstructParams p;
+      p.lambda = lambda;
+      recs.emplace_back(mesh, p);
     }
     const double nf = static_cast<double>(mesh.num_faces());
+    auto cell = [&](rgnf::Index n) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%ld (%.3f%%)", static_cast<long>(n), 100.0 * static_cast<double>(n) / nf);
+      return std::string(buf);
+    };
     for (double sigma_s : {4.0, 5.0, 6.0}) {
       rgnf::FilterParams fp;
       fp.sigma_s = sigma_s;
       fp.sigma_r = 0.3;
       const rgnf::RowMatrixX3d N = rgnf::rolling_guidance_filter(mesh, fp).normals;
-      auto flips = [&](const rgnf::RowMatrixX3d& X) {
-        const rgnf::Index n = rgnf::count_flipped_faces({X, mesh.F}, N);
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "%ld (%.3f%%)", static_cast<long>(n), 100.0 * n / nf);
-        return std::string(buf);
-      };
+      rgnf::FlipRepairInfo r0, r5;
+      const rgnf::Index after0 = rgnf::count_flipped_faces({recs[0].solve(N, &r0), mesh.F}, N);
+      const rgnf::Index after5 = rgnf::count_flipped_faces({recs[1].solve(N, &r5), mesh.F}, N);
       std::printf("| %s | %s | %g | %s | %s | %s | %s | %s |\n", file.c_str(), thousands(mesh.num_faces()).c_str(),
-                  sigma_s, flips(rgnf::sun_vertex_update(mesh, N, 20)).c_str(), flips(recs[0].solve(N)).c_str(),
-                  flips(recs[1].solve(N)).c_str(), flips(recs[2].solve(N)).c_str(), flips(recs[3].solve(N)).c_str());
+                  sigma_s, cell(rgnf::count_flipped_faces({rgnf::sun_vertex_update(mesh, N, 20), mesh.F}, N)).c_str(),
+                  cell(r0.before).c_str(), cell(r5.before).c_str(), cell(after0).c_str(), cell(after5).c_str());
       std::fflush(stdout);
     }
   }

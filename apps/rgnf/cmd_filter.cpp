@@ -165,7 +165,8 @@ int run(const FilterOptions& o) {
     wait_for_updater();
     if (updater) {
       stage.restart();
-      const TriMesh result{updater->solve(filtered.normals, console.progress("solve")), mesh.F};
+      FlipRepairInfo repair;
+      const TriMesh result{updater->solve(filtered.normals, console.progress("solve"), &repair), mesh.F};
       solve_s = stage.seconds();
       console.stage_done("solve", solve_s);
       const Index flipped = count_flipped_faces(result, filtered.normals);
@@ -175,8 +176,8 @@ int run(const FilterOptions& o) {
       write_s += stage.seconds();
       rep["output"] = path;
       rep["flipped_faces"] = flipped;
-      console.info("  flipped faces: " + std::to_string(flipped) + " of " + std::to_string(mesh.num_faces()) +
-                   " -> " + path);
+      if (rparams->update == UpdateMethod::kPoisson) rep["flip_repair"] = flip_repair_json(rparams->flip_repair, repair);
+      console.info("  flipped faces: " + flipped_text(flipped, mesh.num_faces(), repair) + " -> " + path);
     }
     if (write_s > 0.0) console.stage_done("write", write_s);
     rep["timings"] = {{"filter_s", filter_s}, {"solve_s", solve_s}, {"write_s", write_s}};
@@ -211,6 +212,7 @@ int run(const FilterOptions& o) {
       report["target"] = std::string(to_string(rparams->target));
       report["smooth_term"] = std::string(to_string(rparams->smooth_term));
       report["flipped_faces"] = first["flipped_faces"];
+      if (first.contains("flip_repair")) report["flip_repair"] = first["flip_repair"];
       report["solver"] = solver_json(*updater);
     }
     report["peak_memory_mb"] = peak_memory_mb();

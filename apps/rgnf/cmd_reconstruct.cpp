@@ -50,7 +50,8 @@ int run(const ReconstructOptions& o) {
   if (params.update == UpdateMethod::kPoisson) console.stage_done("factorise", factorize_s);
 
   stage.restart();
-  TriMesh result{updater.solve(normals, console.progress("solve")), mesh.F};
+  FlipRepairInfo repair;
+  TriMesh result{updater.solve(normals, console.progress("solve"), &repair), mesh.F};
   const double solve_s = stage.seconds();
   console.stage_done("solve", solve_s);
   const Index flipped = count_flipped_faces(result, normals);
@@ -59,7 +60,7 @@ int run(const ReconstructOptions& o) {
   write_mesh(o.output, result);
   const double write_s = stage.seconds();
   console.stage_done("write", write_s);
-  console.info("  flipped faces: " + std::to_string(flipped) + " of " + std::to_string(mesh.num_faces()));
+  console.info("  flipped faces: " + flipped_text(flipped, mesh.num_faces(), repair));
 
   if (!o.report.empty()) {
     nlohmann::json report = {
@@ -80,6 +81,7 @@ int run(const ReconstructOptions& o) {
           {"total_s", total.seconds()}}},
     };
     if (params.update == UpdateMethod::kSun) report["sun_iterations"] = params.sun_iterations;
+    else report["flip_repair"] = flip_repair_json(params.flip_repair, repair);
     write_json_file(o.report, report);
   }
   return kExitOk;

@@ -25,6 +25,7 @@ ReconstructParams ReconstructFlags::params() const {
   p.smooth_term = parse_smooth_term(smooth_term);
   p.solver = parse_spd_backend(solver);
   p.ordering = parse_spd_ordering(ordering);
+  p.flip_repair = flip_repair;
   p.validate();
   return p;
 }
@@ -61,6 +62,9 @@ void add_reconstruct_flags(CLI::App& app, ReconstructFlags& r) {
   app.add_option("--ordering", r.ordering, "fill-reducing ordering: nested, geometric, auto, amd or metis (CHOLMOD)")
       ->check(CLI::IsMember({"nested", "geometric", "auto", "amd", "metis"}))
       ->capture_default_str();
+  app.add_option("--flip-repair", r.flip_repair,
+                 "re-solve around faces that come out flipped, holding them towards their targets (on/off)")
+      ->capture_default_str();
 }
 
 std::unique_ptr<tbb::global_control> limit_threads(int threads) {
@@ -79,6 +83,7 @@ nlohmann::json reconstructor_json(const PoissonReconstructor& rec) {
   return {{"lambda", rec.params().lambda},
           {"target", std::string(to_string(rec.params().target))},
           {"smooth_term", std::string(to_string(rec.params().smooth_term))},
+          {"flip_repair", rec.params().flip_repair},
           {"backend", std::string(to_string(info.solver.backend))},
           {"ordering", info.solver.ordering},
           {"unknowns", info.unknowns},
@@ -88,6 +93,21 @@ nlohmann::json reconstructor_json(const PoissonReconstructor& rec) {
           {"assemble_s", info.assemble_s},
           {"analyse_s", info.analyse_s},
           {"numeric_factorise_s", info.factorise_s}};
+}
+
+nlohmann::json flip_repair_json(bool enabled, const FlipRepairInfo& info) {
+  return {{"enabled", enabled},
+          {"flipped_before", info.before},
+          {"rounds", info.rounds},
+          {"moved_vertices", info.moved_vertices},
+          {"limit", info.limit}};
+}
+
+std::string flipped_text(Index flipped, Index faces, const FlipRepairInfo& info) {
+  std::string s = std::to_string(flipped) + " of " + std::to_string(faces);
+  if (info.before != flipped) s += " (" + std::to_string(info.before) + " before the flip repair)";
+  else if (info.before > info.limit && info.limit > 0) s += " (too many for the flip repair)";
+  return s;
 }
 
 double peak_memory_mb() {

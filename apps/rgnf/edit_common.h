@@ -31,13 +31,14 @@ struct ReconstructFlags {
   std::string smooth_term = std::string(to_string(ReconstructParams{}.smooth_term));
   std::string solver = std::string(to_string(ReconstructParams{}.solver));
   std::string ordering = std::string(to_string(ReconstructParams{}.ordering));
+  bool flip_repair = ReconstructParams{}.flip_repair;
   ReconstructParams params() const;
 };
 
 /// --sigma-s (unless `with_sigma` is false: the command has its own scale flags), --sigma-s-abs,
 /// --sigma-r, --iterations, --backend, --threads.
 void add_filter_flags(CLI::App& app, FilterFlags& f, bool with_sigma = true);
-/// --lambda, --smooth-term, --target, --solver, --ordering.
+/// --lambda, --smooth-term, --target, --solver, --ordering, --flip-repair.
 void add_reconstruct_flags(CLI::App& app, ReconstructFlags& r);
 
 /// Bounds every parallel stage by --threads (null when 0 = all cores).
@@ -45,6 +46,10 @@ std::unique_ptr<tbb::global_control> limit_threads(int threads);
 
 nlohmann::json filter_json(const FilterParams& p);
 nlohmann::json reconstructor_json(const PoissonReconstructor& rec);
+/// What one solve's flip repair did (report field "flip_repair").
+nlohmann::json flip_repair_json(bool enabled, const FlipRepairInfo& info);
+/// "N of M" flipped faces, with the count before the repair where it changed anything.
+std::string flipped_text(Index flipped, Index faces, const FlipRepairInfo& info);
 
 /// Peak resident memory of this process, MiB.
 double peak_memory_mb();

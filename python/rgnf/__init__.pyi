@@ -158,6 +158,7 @@ def filter_mesh(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     return_normals: Literal[False] = False,
     progress: Progress = None,
 ) -> Float3: ...
@@ -179,6 +180,7 @@ def filter_mesh(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     return_normals: Literal[True] = ...,
     progress: Progress = None,
 ) -> tuple[Float3, Float3]: ...
@@ -199,6 +201,7 @@ def filter_mesh(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     return_normals: bool = False,
     progress: Progress = None,
 ) -> Union[Float3, tuple[Float3, Float3]]:
@@ -219,6 +222,7 @@ class PoissonReconstructor:
         solver: SpdBackend = "auto",
         ordering: SpdOrdering = "nested",
         smooth_term: SmoothTerm = "residual",
+        flip_repair: bool = True,
         fixed_vertices: Optional[Sequence[int]] = None,
         threads: int = 0,
         progress: Progress = None,
@@ -243,6 +247,9 @@ class PoissonReconstructor:
     def info(self) -> dict[str, Any]: ...
     @property
     def params(self) -> dict[str, Any]: ...
+    @property
+    def last_flip_repair(self) -> dict[str, int]:
+        """The last solve's flip repair: before, after, rounds, moved_vertices, limit."""
 
 # --- Evaluation (rgnf synth / compare / smooth) ---------------------------------------------------
 
@@ -305,6 +312,7 @@ def texture_edit(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     return_normals: Literal[False] = False,
     progress: Progress = None,
 ) -> Float3: ...
@@ -325,6 +333,7 @@ def texture_edit(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     return_normals: Literal[False] = False,
     progress: Progress = None,
 ) -> list[Float3]: ...
@@ -344,6 +353,7 @@ def texture_edit(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     return_normals: bool = False,
     progress: Progress = None,
 ) -> Any:
@@ -378,6 +388,7 @@ class RoiEditor:
         solver: SpdBackend = "auto",
         ordering: SpdOrdering = "nested",
         smooth_term: SmoothTerm = "residual",
+        flip_repair: bool = True,
         threads: int = 0,
         progress: Progress = None,
     ) -> None: ...
@@ -417,6 +428,7 @@ def decompose(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     progress: Progress = None,
 ) -> dict[str, Any]:
     """`rgnf decompose`: {"bases", "details" (lists of (#V, 3), finest first), "F", "sigma_s",
@@ -456,6 +468,7 @@ def peel(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     laplacian_iterations: int = 40,
     laplacian_step: float = 0.5,
     progress: Progress = None,
@@ -478,6 +491,7 @@ def extract_coating(
     solver: SpdBackend = "auto",
     ordering: SpdOrdering = "nested",
     smooth_term: SmoothTerm = "residual",
+    flip_repair: bool = True,
     laplacian_iterations: int = 40,
     laplacian_step: float = 0.5,
     progress: Progress = None,

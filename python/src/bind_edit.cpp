@@ -43,14 +43,14 @@ py::array index_array(const std::vector<Index>& v) {
 py::object texture_edit_py(const py::object& V, const py::object& F, const py::object& t, double sigma_s,
                            double sigma_s_abs, double sigma_r, int iterations, const std::string& backend,
                            int threads, double lambda, const std::string& target, const std::string& solver,
-                           const std::string& ordering, const std::string& smooth_term, bool return_normals,
+                           const std::string& ordering, const std::string& smooth_term, bool flip_repair, bool return_normals,
                            py::object progress) {
   const MeshArrays mesh = mesh_arrays(V, F, "texture_edit");
   TextureEditParams params;
   bool scalar = false;
   params.t = value_list(t, "texture_edit", "t", &scalar);
   params.filter = filter_params(sigma_s, sigma_s_abs, sigma_r, iterations, backend, threads);
-  params.reconstruct = reconstruct_params(lambda, target, solver, ordering, smooth_term);
+  params.reconstruct = reconstruct_params(lambda, target, solver, ordering, smooth_term, flip_repair);
   params.validate();
   ProgressBridge bridge(std::move(progress));
   TextureEditResult r = without_gil(bridge, [&] {
@@ -99,7 +99,7 @@ struct RoiEditorPy {
 std::unique_ptr<RoiEditorPy> make_roi_editor(const py::object& V, const py::object& F, const py::object& regions,
                                              int fixed_rings, int feather_rings, double lambda,
                                              const std::string& target, const std::string& solver,
-                                             const std::string& ordering, const std::string& smooth_term, int threads,
+                                             const std::string& ordering, const std::string& smooth_term, bool flip_repair, int threads,
                                              py::object progress) {
   const char* fn = "RoiEditor";
   const MeshArrays mesh = mesh_arrays(V, F, fn);
@@ -107,7 +107,7 @@ std::unique_ptr<RoiEditorPy> make_roi_editor(const py::object& V, const py::obje
   params.fixed_rings = fixed_rings;
   params.feather_rings = feather_rings;
   params.validate();
-  const ReconstructParams rparams = reconstruct_params(lambda, target, solver, ordering, smooth_term);
+  const ReconstructParams rparams = reconstruct_params(lambda, target, solver, ordering, smooth_term, flip_repair);
   if (threads < 0) throw InvalidInputError("RoiEditor: threads must be >= 0, got " + std::to_string(threads));
   if (!py::isinstance<py::sequence>(regions) || py::isinstance<py::str>(regions))
     throw InvalidInputError("RoiEditor: regions must be a list of vertex index sequences");
@@ -164,13 +164,13 @@ py::dict decompose_py(const py::object& V, const py::object& F, const std::vecto
                       const std::vector<double>& sigma_s_abs, double sigma_r, int iterations,
                       const std::string& backend, int threads, double lambda, const std::string& target,
                       const std::string& solver, const std::string& ordering, const std::string& smooth_term,
-                      py::object progress) {
+                      bool flip_repair, py::object progress) {
   const MeshArrays mesh = mesh_arrays(V, F, "decompose");
   DecomposeParams params;
   params.sigma_s = sigma_s;
   params.sigma_s_abs = sigma_s_abs;
   params.filter = filter_params(FilterParams{}.sigma_s, 0.0, sigma_r, iterations, backend, threads);
-  params.reconstruct = reconstruct_params(lambda, target, solver, ordering, smooth_term);
+  params.reconstruct = reconstruct_params(lambda, target, solver, ordering, smooth_term, flip_repair);
   params.validate();
   ProgressBridge bridge(std::move(progress));
   Decomposition d = without_gil(bridge, [&] {
@@ -222,11 +222,11 @@ py::array recompose_py(const py::object& base, const py::object& details, const 
 PeelParams peel_params(const std::string& peel, double sigma_s, double sigma_s_abs, double sigma_r, int iterations,
                        const std::string& backend, int threads, double lambda, const std::string& target,
                        const std::string& solver, const std::string& ordering, const std::string& smooth_term,
-                       int laplacian_iterations, double laplacian_step) {
+                       bool flip_repair, int laplacian_iterations, double laplacian_step) {
   PeelParams p;
   p.method = parse_peel_method(peel);
   p.filter = filter_params(sigma_s, sigma_s_abs, sigma_r, iterations, backend, threads);
-  p.reconstruct = reconstruct_params(lambda, target, solver, ordering, smooth_term);
+  p.reconstruct = reconstruct_params(lambda, target, solver, ordering, smooth_term, flip_repair);
   p.laplacian_iterations = laplacian_iterations;
   p.laplacian_step = laplacian_step;
   p.validate();
@@ -295,7 +295,8 @@ py::object apply_coating_py(const py::object& V, const py::object& F, const Coat
 
 const char* const kFilterReconstructDoc = R"doc(Filter keywords as rolling_guidance_filter (sigma_s in mean edge lengths, sigma_s_abs in model
 units overriding it, sigma_r, iterations, backend, threads); vertex update keywords as
-PoissonReconstructor (lambda_, target, solver, ordering, smooth_term; the update is always Eq. 2).)doc";
+PoissonReconstructor (lambda_, target, solver, ordering, smooth_term, flip_repair; the update is
+always Eq. 2).)doc";
 
 }  // namespace
 
@@ -342,7 +343,7 @@ Raises ValueError (bad shapes, mesh, t or parameters), SolverError, CancelledErr
         py::arg("iterations") = f.iterations, py::arg("backend") = spelling(f.backend),
         py::arg("threads") = f.threads, py::arg("lambda_") = r.lambda, py::arg("target") = spelling(r.target),
         py::arg("solver") = spelling(r.solver), py::arg("ordering") = spelling(r.ordering),
-        py::arg("smooth_term") = spelling(r.smooth_term), py::arg("return_normals") = false, py::arg("progress") = py::none(), texture_edit_doc.c_str());
+        py::arg("smooth_term") = spelling(r.smooth_term), py::arg("flip_repair") = r.flip_repair, py::arg("return_normals") = false, py::arg("progress") = py::none(), texture_edit_doc.c_str());
 
   // Regions.
   m.def(
@@ -393,7 +394,7 @@ several threads are serialised; the GIL is released during the factorisation and
            py::arg("fixed_rings") = roi.fixed_rings, py::arg("feather_rings") = roi.feather_rings,
            py::arg("lambda_") = r.lambda, py::arg("target") = spelling(r.target),
            py::arg("solver") = spelling(r.solver), py::arg("ordering") = spelling(r.ordering),
-           py::arg("smooth_term") = spelling(r.smooth_term), py::arg("threads") = 0, py::arg("progress") = py::none(),
+           py::arg("smooth_term") = spelling(r.smooth_term), py::arg("flip_repair") = r.flip_repair, py::arg("threads") = 0, py::arg("progress") = py::none(),
            R"doc(Builds and factorises the constrained system for V (#V, 3), F (#F, 3).
 
 regions: a list of vertex index sequences (region_from_vertices / _faces / _sphere); each is
@@ -478,7 +479,7 @@ per scale. Raises ValueError (bad shapes, mesh or scales), SolverError, Cancelle
         py::arg("iterations") = f.iterations, py::arg("backend") = spelling(f.backend),
         py::arg("threads") = f.threads, py::arg("lambda_") = r.lambda, py::arg("target") = spelling(r.target),
         py::arg("solver") = spelling(r.solver), py::arg("ordering") = spelling(r.ordering),
-        py::arg("smooth_term") = spelling(r.smooth_term), py::arg("progress") = py::none(), decompose_doc.c_str());
+        py::arg("smooth_term") = spelling(r.smooth_term), py::arg("flip_repair") = r.flip_repair, py::arg("progress") = py::none(), decompose_doc.c_str());
 
   m.def("recompose", &recompose_py, py::arg("base"), py::arg("details"), py::arg("gains") = py::none(),
         R"doc(B_K + Σ_k gains[k] · D_k, as ``rgnf recompose``: float64 (#V, 3).
@@ -537,20 +538,20 @@ Keywords as peel(). )doc") + kFilterReconstructDoc;
   auto peel_fn = [](const py::object& V, const py::object& F, const std::string& peel_method, double sigma_s,
                     double sigma_s_abs, double sigma_r, int iterations, const std::string& backend, int threads,
                     double lambda, const std::string& target, const std::string& solver, const std::string& ordering,
-                    const std::string& smooth_term, int laplacian_iterations, double laplacian_step,
+                    const std::string& smooth_term, bool flip_repair, int laplacian_iterations, double laplacian_step,
                     py::object progress) {
     const PeelParams p = peel_params(peel_method, sigma_s, sigma_s_abs, sigma_r, iterations, backend, threads, lambda,
-                                     target, solver, ordering, smooth_term, laplacian_iterations, laplacian_step);
+                                     target, solver, ordering, smooth_term, flip_repair, laplacian_iterations, laplacian_step);
     return to_numpy(with_peel(V, F, "peel", p, std::move(progress),
                               [&](const TriMesh& mesh, const ProgressCallback& cb) { return peel(mesh, p, cb); }));
   };
   auto extract_fn = [](const py::object& V, const py::object& F, const std::string& peel_method, double sigma_s,
                        double sigma_s_abs, double sigma_r, int iterations, const std::string& backend, int threads,
                        double lambda, const std::string& target, const std::string& solver,
-                       const std::string& ordering, const std::string& smooth_term, int laplacian_iterations,
-                       double laplacian_step, py::object progress) {
+                       const std::string& ordering, const std::string& smooth_term, bool flip_repair,
+                       int laplacian_iterations, double laplacian_step, py::object progress) {
     const PeelParams p = peel_params(peel_method, sigma_s, sigma_s_abs, sigma_r, iterations, backend, threads, lambda,
-                                     target, solver, ordering, smooth_term, laplacian_iterations, laplacian_step);
+                                     target, solver, ordering, smooth_term, flip_repair, laplacian_iterations, laplacian_step);
     return with_peel(V, F, "extract_coating", p, std::move(progress),
                      [&](const TriMesh& mesh, const ProgressCallback& cb) { return extract_coating(mesh, p, cb); });
   };
@@ -560,6 +561,7 @@ Keywords as peel(). )doc") + kFilterReconstructDoc;
       py::arg("backend") = spelling(f.backend), py::arg("threads") = f.threads, py::arg("lambda_") = r.lambda,      \
       py::arg("target") = spelling(r.target), py::arg("solver") = spelling(r.solver),                               \
       py::arg("ordering") = spelling(r.ordering), py::arg("smooth_term") = spelling(r.smooth_term),                 \
+      py::arg("flip_repair") = r.flip_repair,                                                                        \
       py::arg("laplacian_iterations") = pp.laplacian_iterations,                                                     \
       py::arg("laplacian_step") = pp.laplacian_step, py::arg("progress") = py::none()
   m.def("peel", peel_fn, RGNF_PEEL_ARGS, peel_doc.c_str());

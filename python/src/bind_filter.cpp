@@ -26,13 +26,14 @@ FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, i
 }
 
 ReconstructParams reconstruct_params(double lambda, const std::string& target, const std::string& solver,
-                                     const std::string& ordering, const std::string& smooth_term) {
+                                     const std::string& ordering, const std::string& smooth_term, bool flip_repair) {
   ReconstructParams p;
   p.lambda = lambda;
   p.target = parse_target_mode(target);
   p.solver = parse_spd_backend(solver);
   p.ordering = parse_spd_ordering(ordering);
   p.smooth_term = parse_smooth_term(smooth_term);
+  p.flip_repair = flip_repair;
   p.validate();
   return p;
 }
@@ -58,10 +59,10 @@ py::object filter_mesh_py(const py::object& V, const py::object& F, double sigma
                           double sigma_r, int iterations, const std::string& backend, int threads, double lambda,
                           const std::string& update, const std::string& target, int sun_iterations,
                           const std::string& solver, const std::string& ordering, const std::string& smooth_term,
-                          bool return_normals, py::object progress) {
+                          bool flip_repair, bool return_normals, py::object progress) {
   const MeshArrays mesh = mesh_arrays(V, F, "filter_mesh");
   const FilterParams fparams = filter_params(sigma_s, sigma_s_abs, sigma_r, iterations, backend, threads);
-  ReconstructParams rparams = reconstruct_params(lambda, target, solver, ordering, smooth_term);
+  ReconstructParams rparams = reconstruct_params(lambda, target, solver, ordering, smooth_term, flip_repair);
   rparams.update = parse_update_method(update);
   rparams.sun_iterations = sun_iterations;
   rparams.validate();
@@ -116,8 +117,8 @@ Raises ValueError for bad shapes, a bad mesh or parameters.)doc");
         py::arg("threads") = f.threads, py::arg("lambda_") = r.lambda, py::arg("update") = spelling(r.update),
         py::arg("target") = spelling(r.target), py::arg("sun_iterations") = r.sun_iterations,
         py::arg("solver") = spelling(r.solver), py::arg("ordering") = spelling(r.ordering),
-        py::arg("smooth_term") = spelling(r.smooth_term), py::arg("return_normals") = false,
-        py::arg("progress") = py::none(),
+        py::arg("smooth_term") = spelling(r.smooth_term), py::arg("flip_repair") = r.flip_repair,
+        py::arg("return_normals") = false, py::arg("progress") = py::none(),
         R"doc(Filters normals (Eq. 1) and moves the vertices to follow them (Eq. 2): ``rgnf filter -o``.
 
 Returns the new positions V2, float64 (#V, 3) (F is unchanged), or (V2, N) with
@@ -128,6 +129,7 @@ sun_iterations: iterations of update="sun". solver: "auto", "cholmod" or "eigen"
 ordering: "nested", "geometric", "auto", "amd" or "metis".
 smooth_term: what E_smooth compares: "residual" (the misfit to the targets: keeps sharp edges) or
 "paper" (the gradients themselves, as printed).
+flip_repair: re-solve around faces that come out flipped (update="poisson"; see PoissonReconstructor).
 threads bounds every stage here. progress receives the stages "assemble", "analyse",
 "factorise", "filter" (and "sun"), each from 0 to 1. To filter at several scales, build one
 PoissonReconstructor and call its solve for each rolling_guidance_filter result.)doc");

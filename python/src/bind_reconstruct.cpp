@@ -19,6 +19,7 @@ struct Reconstructor {
   PoissonReconstructor impl;
   int threads = 0;
   mutable std::mutex mutex;
+  mutable FlipRepairInfo last_repair;  // of the last solve(N), under the mutex
 
   Reconstructor(PoissonReconstructor r, int t) : impl(std::move(r)), threads(t) {}
 
@@ -33,10 +34,10 @@ struct Reconstructor {
 
 std::unique_ptr<Reconstructor> make(const py::object& V, const py::object& F, double lambda,
                                     const std::string& target, const std::string& solver,
-                                    const std::string& ordering, const std::string& smooth_term,
+                                    const std::string& ordering, const std::string& smooth_term, bool flip_repair,
                                     const py::object& fixed_vertices, int threads, py::object progress) {
   const MeshArrays mesh = mesh_arrays(V, F, "PoissonReconstructor");
-  const ReconstructParams params = reconstruct_params(lambda, target, solver, ordering, smooth_term);
+  const ReconstructParams params = reconstruct_params(lambda, target, solver, ordering, smooth_term, flip_repair);
   if (threads < 0) throw InvalidInputError("PoissonReconstructor: threads must be >= 0, got " + std::to_string(threads));
   std::vector<Index> fixed;
   if (!fixed_vertices.is_none()) {
@@ -75,6 +76,16 @@ py::array view_of(const py::object& owner, const std::int32_t* data, Index rows)
 
 
 }  // namespace
+
+py::dict flip_repair_dict(const FlipRepairInfo& info) {
+  py::dict d;
+  d["before"] = info.before;
+  d["after"] = info.after;
+  d["rounds"] = info.rounds;
+  d["moved_vertices"] = info.moved_vertices;
+  d["limit"] = info.limit;
+  return d;
+}
 
 py::dict reconstruct_info_dict(const ReconstructInfo& i) {
   py::dict d;
@@ -118,13 +129,16 @@ threads are serialised; the GIL is released during the factorisation and the sol
       .def(py::init(&make), py::arg("V"), py::arg("F"), py::arg("lambda_") = r.lambda, py::kw_only(),
            py::arg("target") = spelling(r.target), py::arg("solver") = spelling(r.solver),
            py::arg("ordering") = spelling(r.ordering), py::arg("smooth_term") = spelling(r.smooth_term),
-           py::arg("fixed_vertices") = py::none(),
+           py::arg("flip_repair") = r.flip_repair, py::arg("fixed_vertices") = py::none(),
            py::arg("threads") = 0, py::arg("progress") = py::none(),
            R"doc(Builds and factorises the system for the reference mesh V (#V, 3), F (#F, 3).
 
 lambda_: weight of the smoothness term (0 = plain Poisson). target: "project" or "rotate".
 solver: "auto", "cholmod" or "eigen". ordering: "nested", "geometric", "auto", "amd" or "metis".
 smooth_term: "residual" (E_smooth on the misfit to the targets) or "paper" (on the gradients).
+flip_repair: after each solve(N), re-solve Eq. 2 on a few rings around faces whose new normal
+opposes N, those faces weighted up round by round; kept only if fewer faces are flipped
+(last_flip_repair says what it did); solve_gradients repairs against its target triangles.
 fixed_vertices: vertex indices held in place by every solve (ROI editing), or None.
 threads: worker threads for assembly and solves, 0 = all cores.
 progress: progress(fraction, stage) -> bool with the stages "assemble", "analyse", "factorise".
@@ -133,13 +147,21 @@ Raises ValueError (bad mesh or parameters), SolverError (a RuntimeError), Cancel
           "solve",
           [](const Reconstructor& self, const py::object& N) {
             const DoubleArray n = double_rows(N, "PoissonReconstructor.solve", "N", 3, self.impl.reference().num_faces());
-            return to_numpy(self.locked([&] { return self.impl.solve(as_map<3>(n)); }));
+            return to_numpy(self.locked([&] { return self.impl.solve(as_map<3>(n), &self.last_repair); }));
           },
           py::arg("N"),
           R"doc(New positions, float64 (#V, 3), whose faces follow the target normals N (#F, 3).
 
 Rows of N are normalised; a zero row keeps that face's orientation. Components without fixed
-vertices keep the reference's mean position. A float64 C-contiguous N is used in place.)doc")
+vertices keep the reference's mean position. A float64 C-contiguous N is used in place.
+With flip_repair, faces that come out flipped are repaired (see last_flip_repair).)doc")
+      .def_property_readonly(
+          "last_flip_repair",
+          [](const Reconstructor& self) {
+            return flip_repair_dict(self.locked([&] { return self.last_repair; }));
+          },
+          "What the flip repair did in the last solve: flipped faces before and after, rounds, the\n"
+          "largest patch (moved_vertices) and the limit above which it does nothing.")
       .def(
           "target_gradients",
           [](const Reconstructor& self, const py::object& N) {
@@ -167,7 +189,7 @@ Jacobian J_f (row-major) mapping the reference triangle to its target.)doc")
               // FaceGradients and the fixed positions are owned types in the library API: one copy each.
               const FaceGradients grads = as_map<9>(g);
               const RowMatrixX3d fixed = p ? RowMatrixX3d(as_map<3>(*p)) : RowMatrixX3d();
-              return self.impl.solve_gradients(grads, fixed);
+              return self.impl.solve_gradients(grads, fixed, &self.last_repair);
             }));
           },
           py::arg("G"), py::arg("fixed_positions") = py::none(),
@@ -207,6 +229,7 @@ fixed_positions: (#fixed, 3) positions of fixed_vertices in that order; None = t
             d["solver"] = spelling(p.solver);
             d["ordering"] = spelling(p.ordering);
             d["smooth_term"] = spelling(p.smooth_term);
+            d["flip_repair"] = p.flip_repair;
             return d;
           },
           "The keyword arguments it was built with.")

@@ -167,9 +167,13 @@ decltype(auto) in_arena(int threads, Fn&& fn) {
 /// FilterParams from the keyword arguments every filtering call takes, validated.
 FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, int iterations,
                            const std::string& backend, int threads);
-/// ReconstructParams (update = poisson) from lambda_, target, solver, ordering, smooth_term, validated.
+/// ReconstructParams (update = poisson) from lambda_, target, solver, ordering, smooth_term
+/// (and flip_repair where the function solves from normals), validated.
 ReconstructParams reconstruct_params(double lambda, const std::string& target, const std::string& solver,
-                                     const std::string& ordering, const std::string& smooth_term);
+                                     const std::string& ordering, const std::string& smooth_term,
+                                     bool flip_repair = ReconstructParams{}.flip_repair);
+/// FlipRepairInfo as a dict (before, after, rounds, moved_vertices, limit).
+py::dict flip_repair_dict(const FlipRepairInfo& info);
 /// PoissonReconstructor.info's dict.
 py::dict reconstruct_info_dict(const ReconstructInfo& info);
 /// v, or None when it is NaN or infinite (as the CLI's JSON writes it).

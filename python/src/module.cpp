@@ -37,6 +37,7 @@ void bind_debug(py::module_& m) {
         reconstruct["solver"] = spelling(r.solver);
         reconstruct["ordering"] = spelling(r.ordering);
         reconstruct["smooth_term"] = spelling(r.smooth_term);
+        reconstruct["flip_repair"] = r.flip_repair;
         write["ply_encoding"] = spelling(w.ply_encoding);
         write["stl_encoding"] = spelling(w.stl_encoding);
         read["allow_empty"] = rd.allow_empty;

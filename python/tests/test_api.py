@@ -81,7 +81,7 @@ def test_reconstructor_with_unfiltered_normals_returns_the_input(bunny):
     assert np.abs(V2 - V).max() < 1e-9 * scale
     assert recon.info["unknowns"] == len(V) - 1 and recon.info["components"] == 1
     assert recon.params == {"lambda_": 0.0, "target": "project", "solver": "auto", "ordering": "nested",
-                            "smooth_term": "residual"}
+                            "smooth_term": "residual", "flip_repair": True}
     # λ > 0 with the default residual E_smooth: own normals fit together, so the input comes back.
     V3 = rgnf.PoissonReconstructor(V, F).solve(rgnf.face_normals(V, F))
     assert np.abs(V3 - V).max() < 1e-6 * scale
@@ -114,6 +114,32 @@ def test_fixed_vertices_stay_where_they_are(bunny):
     moved = V[[1, 5, 100]] + 0.01
     V3 = recon.solve_gradients(recon.target_gradients(N), moved)
     np.testing.assert_array_equal(V3[[1, 5, 100]], moved)
+
+
+def test_flip_repair_unfolds_a_fold_and_reports_it():
+    # A flat grid whose targets turn 110 degrees in a disc: Eq. 2 folds some of its faces.
+    V, F = grid(25)
+    N = rgnf.face_normals(V, F)
+    c = V[F].mean(axis=1)
+    disc = np.linalg.norm(c[:, :2] - c[:, :2].mean(axis=0), axis=1) < 0.12 * np.linalg.norm(np.ptp(V, axis=0))
+    a = np.radians(110.0)
+    R = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    N[disc] = N[disc] @ R.T
+
+    def flipped(X):
+        e1, e2 = X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]]
+        return int((np.einsum("ij,ij->i", np.cross(e1, e2), N) < 0).sum())
+
+    plain = rgnf.PoissonReconstructor(V, F, flip_repair=False)
+    assert plain.params["flip_repair"] is False
+    before = flipped(plain.solve(N))
+    assert before > 0 and plain.last_flip_repair["rounds"] == 0
+    recon = rgnf.PoissonReconstructor(V, F)
+    X = recon.solve(N)
+    info = recon.last_flip_repair
+    assert info["before"] == before and info["after"] == flipped(X) < before and info["rounds"] > 0
+    np.testing.assert_allclose(recon.solve_gradients(recon.target_gradients(N)), X, rtol=0, atol=1e-9)
+    assert recon.last_flip_repair["after"] == info["after"]
 
 
 def test_filter_mesh_equals_filter_then_reconstructor(bunny):

@@ -45,10 +45,13 @@ def test_texture_edit_equals_rgnf_edit_with_several_t(cli, bunny_path, tmp_path)
 
 def test_texture_edit_at_t0_is_filter_mesh_and_linear_in_t(bunny):
     V, F = bunny
-    X0, X1, X3 = rgnf.texture_edit(V, F, [0.0, 1.0, 3.0], sigma_s=4.0)
-    np.testing.assert_allclose(X0, rgnf.filter_mesh(V, F, sigma_s=4.0), rtol=0, atol=TOL)
+    np.testing.assert_allclose(rgnf.texture_edit(V, F, 0.0, sigma_s=4.0), rgnf.filter_mesh(V, F, sigma_s=4.0),
+                               rtol=0, atol=TOL)
+    # Eq. 2's minimiser (no flip repair, which is not linear) is linear in the targets:
+    # x(t) = t x(1) + (1 - t) x(0).
+    X0, X1, X3 = rgnf.texture_edit(V, F, [0.0, 1.0, 3.0], sigma_s=4.0, flip_repair=False)
+    np.testing.assert_allclose(X0, rgnf.filter_mesh(V, F, sigma_s=4.0, flip_repair=False), rtol=0, atol=TOL)
     d = diagonal(V)
-    # The minimiser is linear in the targets: x(t) = t x(1) + (1 - t) x(0).
     np.testing.assert_allclose(X3, 3 * X1 - 2 * X0, rtol=0, atol=1e-9 * d)
     assert np.abs(X3 - X0).max() > 2.5 * np.abs(X1 - X0).max() > 0
     # t = 1 with plain Poisson keeps the input.

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -72,5 +74,25 @@ inline Eigen::Matrix3d minimal_rotation(const Eigen::Vector3d& n, const Eigen::V
   K << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
   return Eigen::Matrix3d::Identity() + K + (K * K) / (1.0 + c);
 }
+
+/// What repair_flips needs from the reconstructor (its system's terms, not its factorisation).
+struct FlipRepairProblem {
+  const TriMesh& ref;
+  const std::vector<char>& degenerate;       // per face
+  std::function<bool(Index)> movable;        // vertex may move (referenced, not held by the caller)
+  std::function<Eigen::Matrix3d(Index)> target;  // the solve's target Jacobian J*_f of face f
+  std::function<Eigen::Matrix3d(Index, const Eigen::Vector3d&)> toward;  // J*_f that turns f to a normal
+  double poisson_scale = 0.0;                // 1 / Ā
+  double smooth_scale = 0.0;                 // λ / l̄e
+  double spring_weight = 0.0;                // degenerate faces' springs
+  bool residual = true;                      // SmoothTerm::kResidual
+};
+
+/// Re-solves Eq. 2 on growing patches around the faces of P whose normal opposes `normals` (the
+/// targets' own normals), with
+/// their E_Poisson weighted up, the rest of P held (flip_repair.cpp). P is replaced only by a result
+/// with fewer flipped faces.
+FlipRepairInfo repair_flips(const FlipRepairProblem& problem, const Eigen::Ref<const RowMatrixX3d>& normals,
+                            RowMatrixX3d& P);
 
 }  // namespace rgnf::detail

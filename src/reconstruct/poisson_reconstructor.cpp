@@ -85,6 +85,7 @@ double seconds_since(Clock::time_point start) {
 using detail::FaceGeometry;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using RowJ = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
 constexpr Index kGrain = 2048;  // faces or vertices per parallel task
 
@@ -173,6 +174,32 @@ struct PoissonReconstructor::Impl {
                          const RowMatrixX3d& fixed_pos) const;
   RowMatrixX3d positions(const Eigen::MatrixXd& X, const RowMatrixX3d& fixed_pos) const;
   Matrix3d target_map(const Vector3d& n, const Eigen::RowVector3d& target) const;
+  /// The flip repair (params.flip_repair) of P, solved for targets J*_f = target(f) whose
+  /// triangles' normals are N.
+  void repair(RowMatrixX3d& P, const Eigen::Ref<const RowMatrixX3d>& N, std::function<Matrix3d(Index)> target,
+              FlipRepairInfo* out) const {
+    FlipRepairInfo done;
+    if (params.flip_repair) {
+      const detail::FlipRepairProblem problem{
+          ref,
+          degenerate,
+          [this](Index v) { return vcomp[v] >= 0 && fixed_slot[v] < 0; },
+          std::move(target),
+          [this](Index f, const Vector3d& n) { return target_jacobian(f, n.transpose()); },
+          poisson_scale,
+          params.lambda / info.mean_edge_length,
+          spring_weight,
+          params.smooth_term == SmoothTerm::kResidual};
+      done = detail::repair_flips(problem, N, P);
+    }
+    if (out) *out = done;
+  }
+  /// Face f's target Jacobian J*_f = target_map · P_f (f not degenerate).
+  Matrix3d target_jacobian(Index f, const Eigen::RowVector3d& target) const {
+    FaceGeometry g;
+    detail::face_geometry(ref.V, ref.F, f, g);
+    return target_map(g.normal, target) * (Matrix3d::Identity() - g.normal * g.normal.transpose());
+  }
   /// target_map(n, target) applied to x1, x2 ⊥ n (to out[0..3), out[3..6)), without forming the matrix.
   void map_target(const Vector3d& n, const Eigen::RowVector3d& target, const Vector3d& x1, const Vector3d& x2,
                   double* out) const;
@@ -849,10 +876,13 @@ void check_normals(const Eigen::Ref<const RowMatrixX3d>& N, Index nf, const char
 }
 }  // namespace
 
-RowMatrixX3d PoissonReconstructor::solve(const Eigen::Ref<const RowMatrixX3d>& target_normals) const {
+RowMatrixX3d PoissonReconstructor::solve(const Eigen::Ref<const RowMatrixX3d>& target_normals,
+                                         FlipRepairInfo* repair) const {
   check_normals(target_normals, impl_->ref.num_faces(), "PoissonReconstructor::solve");
-  const RowMatrixX3d fixed_pos = impl_->reference_fixed_positions();
-  return impl_->solve_for(nullptr, &target_normals, fixed_pos);
+  const Impl& s = *impl_;
+  RowMatrixX3d P = s.solve_for(nullptr, &target_normals, s.reference_fixed_positions());
+  s.repair(P, target_normals, [&](Index f) { return s.target_jacobian(f, target_normals.row(f)); }, repair);
+  return P;
 }
 
 FaceGradients PoissonReconstructor::target_gradients(const Eigen::Ref<const RowMatrixX3d>& target_normals) const {
@@ -861,11 +891,8 @@ FaceGradients PoissonReconstructor::target_gradients(const Eigen::Ref<const RowM
   FaceGradients G = FaceGradients::Zero(nf, 9);
   for (Index f = 0; f < nf; ++f) {
     if (impl_->degenerate[f]) continue;
-    FaceGeometry g;
-    detail::face_geometry(impl_->ref.V, impl_->ref.F, f, g);
-    const Matrix3d P = Matrix3d::Identity() - g.normal * g.normal.transpose();
-    const Matrix3d J = impl_->target_map(g.normal, target_normals.row(f)) * P;
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(G.row(f).data()) = J;
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(G.row(f).data()) =
+        impl_->target_jacobian(f, target_normals.row(f));
   }
   return G;
 }
@@ -883,7 +910,8 @@ FaceGradients PoissonReconstructor::reference_gradients() const {
   return G;
 }
 
-RowMatrixX3d PoissonReconstructor::solve_gradients(const FaceGradients& G, const RowMatrixX3d& fixed_positions) const {
+RowMatrixX3d PoissonReconstructor::solve_gradients(const FaceGradients& G, const RowMatrixX3d& fixed_positions,
+                                                   FlipRepairInfo* repair) const {
   const Impl& s = *impl_;
   if (G.rows() != s.ref.num_faces()) {
     throw InvalidInputError("PoissonReconstructor::solve_gradients: expected " + std::to_string(s.ref.num_faces()) +
@@ -899,7 +927,23 @@ RowMatrixX3d PoissonReconstructor::solve_gradients(const FaceGradients& G, const
     throw InvalidInputError("PoissonReconstructor::solve_gradients: expected " + std::to_string(s.fixed.size()) +
                             " finite fixed positions, got " + std::to_string(fixed_positions.rows()));
   }
-  return s.solve_for(&G, nullptr, fixed_pos);
+  RowMatrixX3d P = s.solve_for(&G, nullptr, fixed_pos);
+  if (s.params.flip_repair) {
+    // The targets' normals: each reference triangle mapped by its J*_f (zero where degenerate).
+    RowMatrixX3d N = RowMatrixX3d::Zero(s.ref.num_faces(), 3);
+    for (Index f = 0; f < s.ref.num_faces(); ++f) {
+      if (s.degenerate[f]) continue;
+      const Eigen::Map<const RowJ> J(G.row(f).data());
+      const Vector3d p0 = s.ref.V.row(s.ref.F(f, 0)).transpose();
+      N.row(f) = (J * (s.ref.V.row(s.ref.F(f, 1)).transpose() - p0))
+                     .cross(J * (s.ref.V.row(s.ref.F(f, 2)).transpose() - p0))
+                     .transpose();
+    }
+    s.repair(P, N, [&](Index f) { return Matrix3d(Eigen::Map<const RowJ>(G.row(f).data())); }, repair);
+  } else if (repair) {
+    *repair = FlipRepairInfo{};
+  }
+  return P;
 }
 
 const std::vector<Index>& PoissonReconstructor::fixed_vertices() const { return impl_->fixed; }

@@ -117,8 +117,10 @@ VertexUpdater::~VertexUpdater() = default;
 VertexUpdater::VertexUpdater(VertexUpdater&&) noexcept = default;
 VertexUpdater& VertexUpdater::operator=(VertexUpdater&&) noexcept = default;
 
-RowMatrixX3d VertexUpdater::solve(const RowMatrixX3d& target_normals, const ProgressCallback& progress) const {
-  if (impl_->poisson) return impl_->poisson->solve(target_normals);
+RowMatrixX3d VertexUpdater::solve(const RowMatrixX3d& target_normals, const ProgressCallback& progress,
+                                  FlipRepairInfo* repair) const {
+  if (repair) *repair = FlipRepairInfo{};
+  if (impl_->poisson) return impl_->poisson->solve(target_normals, repair);
   return sun_vertex_update(impl_->reference, target_normals, impl_->params.sun_iterations, progress);
 }
 

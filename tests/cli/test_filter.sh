@@ -29,7 +29,16 @@ json_check "$WORK/r.json" \
   "j['faces'] == $faces" 'abs(j["sigma_s_abs"] - 5 * j["mean_edge_length"]) < 1e-9 * j["sigma_s_abs"]' \
   'j["sigma_r"] == 0.3 and j["iterations"] == 5 and j["lambda"] == 0.5' \
   'j["flipped_faces"] <= 0.001 * j["faces"]' 'j["timings"]["total_s"] >= j["timings"]["filter_s"] > 0' \
+  'j["flip_repair"]["enabled"] and j["flipped_faces"] <= j["flip_repair"]["flipped_before"]' \
+  'j["runs"][0]["flip_repair"] == j["flip_repair"]' \
   || fail "report"
+# --flip-repair off: Eq. 2's minimiser as it is, and its flips are the ones the repair started from.
+run filter "$IN" -o "$WORK/plain.ply" --flip-repair off --report "$WORK/p.json" -q
+[ "$rc" -eq 0 ] || fail "--flip-repair off exit $rc: $err"
+json_check "$WORK/p.json" 'not j["flip_repair"]["enabled"] and j["flip_repair"]["rounds"] == 0' \
+  "j['flipped_faces'] == $("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["flip_repair"]["flipped_before"])' "$WORK/r.json")" || fail "--flip-repair off report"
+run filter "$IN" -o "$WORK/bad.ply" --flip-repair sometimes -q
+[ "$rc" -eq 2 ] && [ ! -e "$WORK/bad.ply" ] || fail "--flip-repair sometimes: exit $rc"
 run info "$WORK/out.ply" --json
 json_check "$WORK/out" "j['faces'] == $faces" || fail "output mesh lost faces"
 

@@ -311,6 +311,9 @@ TEST(PoissonReconstructorReference, HardMeshCasesAgreeWithTheDirectAssembly) {
     for (double lambda : {0.0, 0.5, 2.0}) {
       for (TargetMode mode : {TargetMode::kProject, TargetMode::kRotate}) {
         ReconstructParams p;
+  p.flip_repair = false;
+      p.flip_repair = false;
+        p.flip_repair = false;  // Eq. 2's minimiser itself
         p.lambda = lambda;
         p.smooth_term = term;
         p.target = mode;
@@ -337,6 +340,8 @@ TEST(PoissonReconstructorReference, ArbitraryGradientsAndFixedVerticesAgree) {
   for (SmoothTerm term : {SmoothTerm::kResidual, SmoothTerm::kPaper}) {
     for (double lambda : {0.0, 0.5}) {
       ReconstructParams p;
+  p.flip_repair = false;
+      p.flip_repair = false;
       p.lambda = lambda;
       p.smooth_term = term;
       const PoissonReconstructor rec(m, p, fixed);
@@ -355,6 +360,7 @@ TEST(PoissonReconstructorReference, LargerMeshAgrees) {
   const TriMesh m = bumped(icosphere(4), 0.03);
   const RowMatrixX3d N = perturbed(m, 0.3, 11);
   ReconstructParams p;
+  p.flip_repair = false;
   const PoissonReconstructor rec(m, p);
   EXPECT_LT(rel_diff(rec.solve(N), reference_solve(m, p, rec.target_gradients(N), {}, RowMatrixX3d()), m), kAgree);
 }

@@ -98,6 +98,14 @@ struct ReconstructParams {
   /// geometric nested dissection from the reference positions, or CHOLMOD's auto/amd/metis. The
   /// Eigen fallback always uses AMD.
   SpdOrdering ordering = SpdOrdering::kNested;
+  /// Repair flipped faces after each solve from normals (--flip-repair, flip_repair): Eq. 2 is
+  /// re-solved on a few rings around the faces whose new normal opposes the target, everything else
+  /// held where the solve put it, with those faces' E_Poisson weighted up round by round (3, 9, ...,
+  /// at most 12 rounds) towards a normal halfway between the target and their neighbours'. A result
+  /// is kept only if it has fewer flipped faces, so the count never rises; above
+  /// FlipRepairInfo::limit flipped faces nothing is done. Off: Eq. 2's minimiser as it is.
+  /// solve_gradients() repairs against its target triangles' normals.
+  bool flip_repair = true;
 
   /// \throw InvalidInputError for λ < 0 or non-finite, sun_iterations < 1.
   void validate() const;
@@ -128,6 +136,17 @@ struct ReconstructInfo {
   SpdSolverInfo solver;            ///< the factorisation's backend, ordering, fill
 };
 
+/// What the flip repair did in one solve (ReconstructParams::flip_repair).
+struct FlipRepairInfo {
+  Index before = 0;          ///< flipped faces of Eq. 2's minimiser
+  Index after = 0;           ///< flipped faces of the result (<= before)
+  int rounds = 0;            ///< patch re-solves run (0: nothing was flipped, or repair is off)
+  Index moved_vertices = 0;  ///< vertices of the largest patch
+  /// The repair runs only up to this many flipped faces (0.2% of the faces, at least 64): more
+  /// are the input's own folds (e.g. a badly decimated scan), and it leaves them (rounds = 0).
+  Index limit = 0;
+};
+
 /// Owns the factorisation of Eq. 2's matrix for one reference mesh, λ and set of fixed vertices.
 ///
 /// Translation: the matrix is singular by one translation per connected component. A component
@@ -154,9 +173,10 @@ class PoissonReconstructor {
   PoissonReconstructor& operator=(PoissonReconstructor&&) noexcept;
 
   /// New #V by 3 positions whose faces follow `target_normals` (#F by 3; rows are normalised, a
-  /// zero row keeps that face's orientation). Same as solve_gradients(target_gradients(N)).
+  /// zero row keeps that face's orientation). Same as solve_gradients(target_gradients(N)), then
+  /// the flip repair if params().flip_repair; `repair` (optional) receives what it did.
   /// \throw InvalidInputError for a wrong shape or non-finite entries.
-  RowMatrixX3d solve(const Eigen::Ref<const RowMatrixX3d>& target_normals) const;
+  RowMatrixX3d solve(const Eigen::Ref<const RowMatrixX3d>& target_normals, FlipRepairInfo* repair = nullptr) const;
 
   /// Target gradients of E_Poisson for these normals: each face's reference Jacobian P_f
   /// (projector onto its plane) mapped by the face's rotation (kRotate) or projection (kProject)
@@ -169,8 +189,11 @@ class PoissonReconstructor {
   /// Positions minimising Eq. 2 with E_Poisson's targets replaced by G (#F by 9).
   /// \param fixed_positions #fixed by 3 positions of the fixed vertices, in the order given to
   ///        the constructor after removing duplicates (see fixed_vertices()); empty = reference positions.
+  /// Then the flip repair if params().flip_repair, against the normals of the target triangles
+  /// (each reference triangle mapped by its row of G); `repair` (optional) receives what it did.
   /// \throw InvalidInputError for wrong shapes or non-finite entries.
-  RowMatrixX3d solve_gradients(const FaceGradients& G, const RowMatrixX3d& fixed_positions = {}) const;
+  RowMatrixX3d solve_gradients(const FaceGradients& G, const RowMatrixX3d& fixed_positions = {},
+                               FlipRepairInfo* repair = nullptr) const;
 
   /// The fixed vertex indices in the order fixed_positions is read (sorted, unique).
   const std::vector<Index>& fixed_vertices() const;

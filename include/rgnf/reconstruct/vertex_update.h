@@ -51,7 +51,9 @@ class VertexUpdater {
   VertexUpdater& operator=(VertexUpdater&&) noexcept;
 
   /// New #V by 3 positions for `target_normals` (#F by 3). \param progress per Sun iteration.
-  RowMatrixX3d solve(const RowMatrixX3d& target_normals, const ProgressCallback& progress = {}) const;
+  /// \param repair what the Poisson update's flip repair did (left at zero for Sun; optional).
+  RowMatrixX3d solve(const RowMatrixX3d& target_normals, const ProgressCallback& progress = {},
+                     FlipRepairInfo* repair = nullptr) const;
 
   const ReconstructParams& params() const;
   /// The Poisson reconstructor, or nullptr for the Sun update.
