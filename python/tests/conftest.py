@@ -14,6 +14,10 @@ import pytest
 import rgnf
 
 HERE = pathlib.Path(__file__).resolve().parent
+
+# Python against the CLI, absolute, on meshes of diagonal ~3 (bunny): the two agree to ~1e-13, and the
+# flip repair's heavily weighted patch solves can magnify that a few hundred times where faces flip.
+PARITY_TOL = 1e-9
 SOURCE_DIR = HERE.parent.parent
 
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import rgnf
-from conftest import octahedron
+from conftest import PARITY_TOL, octahedron
 
-TOL = 1e-12
+TOL = PARITY_TOL
 
 
 def run_cli(cli, *args):

@@ -7,6 +7,7 @@ import sys
 import numpy as np
 
 import rgnf
+from conftest import PARITY_TOL
 
 EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "filter_three_scales.py"
 
@@ -22,6 +23,4 @@ def test_example_matches_the_cli(bunny_path, cli, tmp_path):
         V_py, F_py = rgnf.read_mesh(tmp_path / f"py_s{s}.ply")
         V_cli, F_cli = rgnf.read_mesh(tmp_path / f"cli_s{s}.ply")
         np.testing.assert_array_equal(F_py, F_cli)
-        # The two solves agree to ~1e-13; the flip repair's heavily weighted patch solves (bunny at
-        # σs 8 has 39 flipped faces) can magnify that a few hundred times.
-        np.testing.assert_allclose(V_py, V_cli, rtol=0, atol=1e-9 * np.linalg.norm(np.ptp(V_cli, axis=0)))
+        np.testing.assert_allclose(V_py, V_cli, rtol=0, atol=PARITY_TOL)
