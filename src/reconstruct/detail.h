@@ -75,6 +75,17 @@ inline Eigen::Matrix3d minimal_rotation(const Eigen::Vector3d& n, const Eigen::V
   return Eigen::Matrix3d::Identity() + K + (K * K) / (1.0 + c);
 }
 
+/// vertex → incident faces (a face once per corner), CSR; built once per reconstructor when the
+/// flip repair first needs it.
+struct VertexFaces {
+  std::vector<std::int32_t> start, faces;
+  VertexFaces(const RowMatrixX3i& F, Index nv);
+  template <class Fn>
+  void each(Index v, Fn&& fn) const {
+    for (std::int32_t k = start[v]; k < start[v + 1]; ++k) fn(static_cast<Index>(faces[static_cast<size_t>(k)]));
+  }
+};
+
 /// What repair_flips needs from the reconstructor (its system's terms, not its factorisation).
 struct FlipRepairProblem {
   const TriMesh& ref;
@@ -82,6 +93,7 @@ struct FlipRepairProblem {
   std::function<bool(Index)> movable;        // vertex may move (referenced, not held by the caller)
   std::function<Eigen::Matrix3d(Index)> target;  // the solve's target Jacobian J*_f of face f
   std::function<Eigen::Matrix3d(Index, const Eigen::Vector3d&)> toward;  // J*_f that turns f to a normal
+  std::function<const VertexFaces&()> vertex_faces;
   double poisson_scale = 0.0;                // 1 / Ā
   double smooth_scale = 0.0;                 // λ / l̄e
   double spring_weight = 0.0;                // degenerate faces' springs

@@ -44,23 +44,6 @@ bool is_flipped(const RowMatrixX3d& P, const RowMatrixX3i& F, const Eigen::Ref<c
   return (b - a).cross(c - a).dot(normals.row(f).transpose()) < 0.0;
 }
 
-/// vertex → incident faces (each face once per corner), CSR.
-struct VertexFaces {
-  std::vector<Index> start, faces;
-  explicit VertexFaces(const RowMatrixX3i& F, Index nv) : start(static_cast<size_t>(nv) + 1, 0) {
-    for (Index i = 0; i < F.size(); ++i) ++start[static_cast<size_t>(F.data()[i]) + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    faces.resize(static_cast<size_t>(F.size()));
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (Index f = 0; f < F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) faces[static_cast<size_t>(fill[F(f, k)]++)] = f;
-  }
-  template <class Fn>
-  void each(Index v, Fn&& fn) const {
-    for (Index k = start[v]; k < start[v + 1]; ++k) fn(faces[static_cast<size_t>(k)]);
-  }
-};
-
 /// The one other face on edge (a, b) of face f if the edge is manifold, else -1.
 Index face_across(const VertexFaces& vf, const RowMatrixX3i& F, Index f, Index a, Index b) {
   Index other = -1, count = 0;
@@ -90,48 +73,62 @@ Matrix3d unfold(const Vector3d& a, const Vector3d& b, const Vector3d& qi, const 
 
 }  // namespace
 
+VertexFaces::VertexFaces(const RowMatrixX3i& F, Index nv) : start(static_cast<size_t>(nv) + 1, 0) {
+  for (Index i = 0; i < F.size(); ++i) ++start[static_cast<size_t>(F.data()[i]) + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  faces.resize(static_cast<size_t>(F.size()));
+  std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+  for (Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) faces[static_cast<size_t>(fill[F(f, k)]++)] = static_cast<std::int32_t>(f);
+}
+
 FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const RowMatrixX3d>& normals,
                             RowMatrixX3d& P) {
   const RowMatrixX3d& V = pb.ref.V;
   const RowMatrixX3i& F = pb.ref.F;
   const Index nv = V.rows(), nf = F.rows();
   FlipRepairInfo res;
-  std::vector<Index> flipped;
-  auto scan = [&](const RowMatrixX3d& X) {  // a parallel count first: mostly there are none
-    flipped.clear();
-    const Index count = tbb::parallel_reduce(
-        tbb::blocked_range<Index>(0, nf, 8192), Index{0},
-        [&](const tbb::blocked_range<Index>& r, Index n) {
-          for (Index f = r.begin(); f != r.end(); ++f) n += !pb.degenerate[f] && is_flipped(X, F, normals, f);
-          return n;
-        },
-        std::plus<>());
-    if (count > 0)
-      for (Index f = 0; f < nf; ++f)
-        if (!pb.degenerate[f] && is_flipped(X, F, normals, f)) flipped.push_back(f);
-    return count;
-  };
-  res.before = res.after = scan(P);
   res.limit = std::max<Index>(kMinLimit, nf / kLimitFraction);
+  // Flip state per face: one parallel count, then the list only if there is one.
+  std::vector<char> flip(static_cast<size_t>(nf), 0);
+  res.before = tbb::parallel_reduce(
+      tbb::blocked_range<Index>(0, nf, 8192), Index{0},
+      [&](const tbb::blocked_range<Index>& r, Index n) {
+        for (Index f = r.begin(); f != r.end(); ++f) n += flip[f] = !pb.degenerate[f] && is_flipped(P, F, normals, f);
+        return n;
+      },
+      std::plus<>());
+  res.after = res.before;
   if (res.before == 0 || res.before > res.limit) return res;
+  std::vector<Index> flipped;
+  for (Index f = 0; f < nf; ++f)
+    if (flip[f]) flipped.push_back(f);
 
-  const VertexFaces vf(F, nv);
-  // Per face of the patches only (a few thousand at most): keyed, not #F-sized.
+  const VertexFaces& vf = pb.vertex_faces();
+  // Everything else is per face or vertex of the patches (a few thousand at most): keyed.
   std::unordered_map<Index, Matrix3d> target;
-  std::unordered_map<Index, Vector3d> goal;  // of the heavy faces
-  std::vector<char> heavy(static_cast<size_t>(nf), 0);
+  std::unordered_map<Index, Vector3d> goal;   // of the heavy faces
+  std::unordered_map<Index, Vector3d> moved;  // current positions of the patch vertices
+  std::unordered_map<Index, Vector3d> best;   // `moved` of the result with the fewest flips
   auto target_of = [&](Index f) -> const Matrix3d& {
     auto [it, inserted] = target.try_emplace(f);
     if (inserted) it->second = pb.target(f);
     return it->second;
   };
+  auto pos = [&](Index v) -> Vector3d {
+    const auto it = moved.find(v);
+    return it != moved.end() ? it->second : point(P, v);
+  };
+  auto face_normal = [&](Index f) { return Vector3d((pos(F(f, 1)) - pos(F(f, 0))).cross(pos(F(f, 2)) - pos(F(f, 0)))); };
+  std::vector<char> heavy(static_cast<size_t>(nf), 0), face_seen(static_cast<size_t>(nf), 0);
+  std::vector<Index> heavy_faces;
   std::vector<std::int32_t> local(static_cast<size_t>(nv), -1);
-  std::vector<char> face_seen(static_cast<size_t>(nf), 0);
-  RowMatrixX3d X = P;
+  Index count = res.before;
   double weight = 1.0;
   for (int round = 0; round < kMaxRounds && !flipped.empty(); ++round) {
     weight *= kWeightGrowth;
     for (const Index f : flipped) {
+      if (!heavy[f]) heavy_faces.push_back(f);
       heavy[f] = 1;
       // Its goal: halfway between its target and its neighbours' current normals. The target itself
       // is no goal: these faces' targets turn 90-130° from their neighbours' (the filter does not
@@ -139,10 +136,7 @@ FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const 
       Vector3d nb = Vector3d::Zero();
       for (int k = 0; k < 3; ++k) {
         const Index g = face_across(vf, F, f, F(f, (k + 1) % 3), F(f, (k + 2) % 3));
-        if (g >= 0) {
-          const Vector3d a = point(X, F(g, 0)), b = point(X, F(g, 1)), c = point(X, F(g, 2));
-          nb += (b - a).cross(c - a).normalized();
-        }
+        if (g >= 0) nb += face_normal(g).normalized();
       }
       const Vector3d t = normals.row(f).transpose().normalized();
       Vector3d g = nb.norm() > 0 ? Vector3d(t + nb.normalized()) : t;
@@ -151,27 +145,24 @@ FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const 
     }
     // The patch: vertices within `rings` rings of the heavy faces, except those held by the caller.
     std::vector<Index> free_v;
-    for (Index f = 0; f < nf; ++f)
-      if (heavy[f])
-        for (int k = 0; k < 3; ++k)
-          if (local[F(f, k)] < 0 && pb.movable(F(f, k))) {
-            local[F(f, k)] = static_cast<std::int32_t>(free_v.size());
-            free_v.push_back(F(f, k));
-          }
+    auto add_free = [&](Index v) {
+      if (local[v] < 0 && pb.movable(v)) {
+        local[v] = static_cast<std::int32_t>(free_v.size());
+        free_v.push_back(v);
+      }
+    };
+    for (const Index f : heavy_faces)
+      for (int k = 0; k < 3; ++k) add_free(F(f, k));
     const int rings = 1 + round / 2;
     for (int ring = 0, begin = 0; ring < rings; ++ring) {
       const int end = static_cast<int>(free_v.size());
       for (int i = begin; i < end; ++i)
         vf.each(free_v[static_cast<size_t>(i)], [&](Index g) {
-          for (int k = 0; k < 3; ++k)
-            if (local[F(g, k)] < 0 && pb.movable(F(g, k))) {
-              local[F(g, k)] = static_cast<std::int32_t>(free_v.size());
-              free_v.push_back(F(g, k));
-            }
+          for (int k = 0; k < 3; ++k) add_free(F(g, k));
         });
       begin = end;
     }
-    std::vector<Index> faces;  // every face with a free corner
+    std::vector<Index> faces;  // every face with a free corner: the only ones that can change
     for (const Index v : free_v)
       vf.each(v, [&](Index g) {
         if (!face_seen[g]) face_seen[g] = 1, faces.push_back(g);
@@ -190,7 +181,7 @@ FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const 
           const double h = c * d[s].dot(d[t]);
           const std::int32_t lt = local[verts[t]];
           if (lt >= 0) H.emplace_back(ls, lt, h);
-          else B.row(ls) -= h * X.row(verts[t]);
+          else B.row(ls) -= h * pos(verts[t]).transpose();
         }
       }
     };
@@ -241,23 +232,35 @@ FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const 
     const double eps = 1e-10 * std::max(1e-300, A.diagonal().cwiseAbs().maxCoeff());
     for (Index i = 0; i < n; ++i) {
       A.coeffRef(i, i) += eps;
-      B.row(i) += eps * X.row(free_v[static_cast<size_t>(i)]);
+      B.row(i) += eps * pos(free_v[static_cast<size_t>(i)]).transpose();
     }
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
     if (ldlt.info() != Eigen::Success) break;
     const Eigen::MatrixXd Y = ldlt.solve(B);
     if (!Y.allFinite()) break;
-    for (Index i = 0; i < n; ++i) X.row(free_v[static_cast<size_t>(i)]) = Y.row(i);
+    for (Index i = 0; i < n; ++i) moved[free_v[static_cast<size_t>(i)]] = Y.row(i).transpose();
     for (const Index v : free_v) local[v] = -1;
-    for (const Index f : faces) face_seen[f] = 0;
+    // The new flip state of the patch's faces; the list for the next round keeps the old flipped
+    // faces that still are, and adds the patch's new ones.
+    std::vector<Index> next;
+    for (const Index f : flipped)
+      if (!face_seen[f]) next.push_back(f);
+    for (const Index f : faces) {
+      face_seen[f] = 0;
+      const bool now = !pb.degenerate[f] && face_normal(f).dot(normals.row(f).transpose()) < 0.0;
+      count += static_cast<Index>(now) - static_cast<Index>(flip[f]);
+      flip[f] = now;
+      if (now) next.push_back(f);
+    }
+    flipped.swap(next);
     res.rounds = round + 1;
     res.moved_vertices = std::max(res.moved_vertices, n);
-    const Index now = scan(X);
-    if (now < res.after) {
-      res.after = now;
-      P = X;
+    if (count < res.after) {
+      res.after = count;
+      best = moved;
     }
   }
+  for (const auto& [v, x] : best) P.row(v) = x.transpose();
   return res;
 }
 

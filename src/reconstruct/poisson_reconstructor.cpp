@@ -163,6 +163,8 @@ struct PoissonReconstructor::Impl {
   mutable Eigen::MatrixXd scratch_b;
   SpdSolver solver;
   Index unknowns = 0;
+  mutable std::once_flag vertex_faces_once;  // the flip repair's adjacency, built on first use
+  mutable std::unique_ptr<detail::VertexFaces> vertex_faces;
 
   explicit Impl(SpdBackend backend, SpdOrdering ordering) : solver(backend, ordering) {}
 
@@ -186,6 +188,10 @@ struct PoissonReconstructor::Impl {
           [this](Index v) { return vcomp[v] >= 0 && fixed_slot[v] < 0; },
           std::move(target),
           [this](Index f, const Vector3d& n) { return target_jacobian(f, n.transpose()); },
+          [this]() -> const detail::VertexFaces& {
+            std::call_once(vertex_faces_once, [this] { vertex_faces = std::make_unique<detail::VertexFaces>(ref.F, ref.V.rows()); });
+            return *vertex_faces;
+          },
           poisson_scale,
           params.lambda / info.mean_edge_length,
           spring_weight,
