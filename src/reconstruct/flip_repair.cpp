@@ -3,14 +3,15 @@
 // Eq. 2 is a least-squares compromise: where the targets of neighbouring faces do not fit together
 // (thin parts, folds the filter does not agree with), a small face can come out turned over. The
 // repair re-solves Eq. 2 on a small patch around the flipped faces, everything outside held where the
-// global solve put it, with those faces' E_Poisson weighted up: in the limit a face is a translated
-// copy of its target triangle, whose normal is the target normal. Faces that flip in turn join the
-// set; the patch grows each round. Assembled term by term (the patch is a few hundred faces), in the
-// same form as PoissonReconstructor's matrix.
+// global solve put it, with those faces' E_Poisson weighted up towards a triangle turned halfway
+// between their target and their neighbours (in the limit a face is a copy of that triangle, facing
+// within 90° of its target). Faces that flip in turn join the set; the patch grows each round.
+// Assembled term by term (the patch is a few hundred faces), in the same form as
+// PoissonReconstructor's matrix (with weight 1 it reproduces the global solution to 1e-14).
 
 #include <algorithm>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <unordered_map>
 #include <vector>
@@ -26,7 +27,6 @@ namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-using RowJ = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
 // The count does not fall monotonically (a heavier face can fold its neighbours until the patch
 // has grown around them), so every round runs and the best result is kept.
