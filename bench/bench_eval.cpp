@@ -8,6 +8,7 @@
 //                       against the ground truth colour-coded blue (0) to red (>= 30 degrees)
 //
 //   build/bench/bench_eval [--out docs/eval] [--cases a,b] [--quick] [--tile WxH]
+//   build/bench/bench_eval --sweep | --recon-study | --update-sweep [--cases a,b]   (studies, below)
 //
 // The rgnf rows use the library calls of `rgnf filter` with its defaults: rolling_guidance_filter,
 // then VertexUpdater (the Poisson update of Eq. 2; factorised once per case and reused by the grid;
@@ -65,6 +66,12 @@ struct CaseSpec {
   SynthParams params;
   std::string base;   // shared mesh for needs_base_mesh cases
 };
+
+SynthResult make_case(const CaseSpec& spec) {
+  std::optional<TriMesh> base;
+  if (synth_case(spec.synth).needs_base_mesh) base = read_mesh(spec.base);
+  return synthesize(spec.synth, spec.params, base ? &*base : nullptr);
+}
 
 // One setting of one method and what it gave.
 struct Run {
@@ -186,6 +193,7 @@ struct Options {
   bool quick = false;
   bool sweep = false;
   bool recon_study = false;
+  bool update_sweep = false;
   int tile_w = 288, tile_h = 216;
 };
 
@@ -199,9 +207,7 @@ int sweep(const std::vector<CaseSpec>& specs) {
   for (CaseSpec spec : specs) {
     spec.params.seed = 2;
     const SynthCaseInfo& info = synth_case(spec.synth);
-    std::optional<TriMesh> base;
-    if (info.needs_base_mesh) base = read_mesh(spec.base);
-    const SynthResult c = synthesize(spec.synth, spec.params, base ? &*base : nullptr);
+    const SynthResult c = make_case(spec);
     const double unit = c.sigma_s / info.sigma_s;  // mean edge lengths of the input per case unit
     const PoissonReconstructor recon(c.input, ReconstructParams{});
     const RowMatrixX3d Ngt = face_normals(c.ground_truth);
@@ -251,10 +257,7 @@ int recon_study(const std::vector<CaseSpec>& specs) {
   std::printf("%-18s %8s | %-26s %8s %9s %9s %8s %8s\n", "case", "normals", "update", "mesh", "GT normals", "GT tris",
               "dihedral", "volume");
   for (const CaseSpec& spec : specs) {
-    const SynthCaseInfo& info = synth_case(spec.synth);
-    std::optional<TriMesh> base;
-    if (info.needs_base_mesh) base = read_mesh(spec.base);
-    const SynthResult c = synthesize(spec.synth, spec.params, base ? &*base : nullptr);
+    const SynthResult c = make_case(spec);
     FilterParams fp;
     fp.sigma_s = c.sigma_s;
     fp.sigma_r = c.sigma_r;
@@ -290,6 +293,50 @@ int recon_study(const std::vector<CaseSpec>& specs) {
   return 0;
 }
 
+// --update-sweep: how low rgnf's mesh error can go on a case when the vertex update and the
+// iteration count are searched too (what the suggested sigma_s / sigma_r cannot reach). Per case
+// (seed 1) and update variant (lambda 0 / 0.5 x project / rotate targets): the best mean normal
+// error over iterations {1, 2, 3, 5, 10} x sigma_s {0.67, 0.8, 1, 1.2, 1.33} x the suggested one x
+// sigma_r {0.2, 0.3, 0.5, 1, 2}. An exploration on the benchmark's own seed, not a tuning.
+int update_sweep(const std::vector<CaseSpec>& specs) {
+  for (const CaseSpec& spec : specs) {
+    const SynthResult c = make_case(spec);
+    const RowMatrixX3d Ngt = face_normals(c.ground_truth);
+    std::vector<RowMatrixX3d> normals;
+    std::vector<std::string> settings;
+    for (const int it : {1, 2, 3, 5, 10})
+      for (const double s : {0.67, 0.8, 1.0, 1.2, 1.33})
+        for (const double r : {0.2, 0.3, 0.5, 1.0, 2.0}) {
+          FilterParams fp;
+          fp.sigma_s = s * c.sigma_s;
+          fp.sigma_r = r;
+          fp.iterations = it;
+          normals.push_back(rolling_guidance_filter(c.input, fp).normals);
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "%d it, sigma_s %.2f le, sigma_r %.1f", it, fp.sigma_s, r);
+          settings.push_back(buf);
+        }
+    for (const TargetMode target : {TargetMode::kProject, TargetMode::kRotate}) {
+      for (const double lambda : {0.0, 0.5}) {
+        ReconstructParams rp;
+        rp.target = target;
+        rp.lambda = lambda;
+        const PoissonReconstructor recon(c.input, rp);
+        double best = std::numeric_limits<double>::infinity();
+        size_t at = 0;
+        for (size_t k = 0; k < normals.size(); ++k) {
+          const double e = angles_deg(face_normals(TriMesh{recon.solve(normals[k]), c.input.F}), Ngt).mean();
+          if (e < best) best = e, at = k;
+        }
+        std::printf("%-18s %-7s lambda %.1f: best %.3f deg at %s (%zu settings)\n", spec.id.c_str(),
+                    std::string(to_string(target)).c_str(), lambda, best, settings[at].c_str(), normals.size());
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -314,13 +361,15 @@ int main(int argc, char** argv) {
       opt.sweep = true;
     } else if (a == "--recon-study") {
       opt.recon_study = true;
+    } else if (a == "--update-sweep") {
+      opt.update_sweep = true;
     } else if (a == "--tile") {
       if (std::sscanf(value().c_str(), "%dx%d", &opt.tile_w, &opt.tile_h) != 2) {
         std::fprintf(stderr, "bench_eval: --tile WxH\n");
         return 2;
       }
     } else {
-      std::fprintf(stderr, "usage: bench_eval [--out DIR] [--cases id,id] [--quick] [--tile WxH] [--sweep] [--recon-study]\n");
+      std::fprintf(stderr, "usage: bench_eval [--out DIR] [--cases id,id] [--quick] [--tile WxH] [--sweep] [--recon-study] [--update-sweep]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -348,6 +397,7 @@ int main(int argc, char** argv) {
   }
   if (opt.sweep) return sweep(specs);
   if (opt.recon_study) return recon_study(specs);
+  if (opt.update_sweep) return update_sweep(specs);
   std::filesystem::create_directories(opt.out);
   const auto t_all = Clock::now();
 
