@@ -25,8 +25,10 @@ namespace {
 /// writes owner[] and local[] only for its own vertices and reads a neighbour's owner to learn
 /// whether it is its own (relaxed atomics: another task may be relabelling that neighbour).
 struct Dissection {
-  Dissection(const RowMatrixX3d& p, Index min_part) : points(p), metis_min_part(min_part) {}
-  const RowMatrixX3d& points;
+  Dissection(const RowMatrixX3d& p, const std::vector<int>& v, Index min_part)
+      : points(p), vertex_of(v), metis_min_part(min_part) {}
+  const RowMatrixX3d& points;         // by working label
+  const std::vector<int>& vertex_of;  // the caller's unknown of each working label
   Index metis_min_part;
   detail::Graph graph;         // symmetric adjacency, diagonal dropped
   std::vector<int> owner;      // part id of each vertex
@@ -92,7 +94,10 @@ struct Dissection {
     // Geometric dissection of the part (also where METIS found no balanced separator).
     RowMatrixX3d P(n, 3);
     for (int i = 0; i < n; ++i) P.row(i) = points.row(verts[i]);
-    const std::vector<int> p = detail::geometric_dissection(sub, P);
+    // Ties broken by the caller's numbering: the result does not depend on the working labels.
+    std::vector<int> ids(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) ids[i] = vertex_of[verts[i]];
+    const std::vector<int> p = detail::geometric_dissection(sub, P, 32, /*reorder=*/false, &ids);
     for (int i = 0; i < n; ++i) perm[out + i] = verts[p[i]];
   }
 };
@@ -105,8 +110,14 @@ std::vector<int> hybrid_nested_dissection(const SparseMatrixd& A, const RowMatri
     throw InvalidInputError("hybrid_nested_dissection: " + std::to_string(points.rows()) + " points for " +
                             std::to_string(n) + " unknowns");
   }
-  Dissection d(points, std::max<Index>(metis_min_part, 2));
-  d.graph = detail::symmetric_adjacency(A);
+  // The graph in spatial order (see detail::spatial_order): METIS's passes, the parts' subgraphs
+  // and the geometric dissection inside them then mostly read nearby memory (measured at 692k
+  // unknowns, one thread: ordering about 3.4 s -> 3.0 s).
+  const std::vector<int> order = detail::spatial_order(points);
+  RowMatrixX3d ordered(n, 3);
+  for (Index k = 0; k < n; ++k) ordered.row(k) = points.row(order[k]);
+  Dissection d(ordered, order, std::max<Index>(metis_min_part, 2));
+  d.graph = detail::relabel(detail::symmetric_adjacency(A), order);
   const int id = d.next_id.fetch_add(1);
   d.owner.assign(static_cast<size_t>(n), id);
   d.local.assign(static_cast<size_t>(n), 0);
@@ -114,6 +125,7 @@ std::vector<int> hybrid_nested_dissection(const SparseMatrixd& A, const RowMatri
   std::vector<int> all(static_cast<size_t>(n));
   std::iota(all.begin(), all.end(), 0);
   if (n > 0) d.order(all, id, 0);
+  for (int& v : d.perm) v = order[v];
   return std::move(d.perm);
 }
 
