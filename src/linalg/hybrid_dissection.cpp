@@ -112,7 +112,7 @@ std::vector<int> hybrid_nested_dissection(const SparseMatrixd& A, const RowMatri
   }
   // The graph in spatial order (see detail::spatial_order): METIS's passes, the parts' subgraphs
   // and the geometric dissection inside them then mostly read nearby memory (measured at 692k
-  // unknowns, one thread: ordering about 3.4 s -> 3.0 s).
+  // unknowns: ordering 3.8 s -> 3.0 s on one thread, and CHOLMOD's analysis faster too).
   const std::vector<int> order = detail::spatial_order(points);
   RowMatrixX3d ordered(n, 3);
   for (Index k = 0; k < n; ++k) ordered.row(k) = points.row(order[k]);

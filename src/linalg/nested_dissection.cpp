@@ -198,6 +198,13 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
   int stamp = 0;
   std::vector<Node> left, right, sep;
   std::vector<int> queue;
+  // Separator cover scratch: where[] (by label) is -1 off the boundary, else the index in bnd[side].
+  std::vector<int> where(static_cast<size_t>(n), -1), bnd[2], cxadj, cadj, mate0, mate1, seen;
+  std::vector<char> in_z0;
+  struct Frame {
+    int u, next, via;
+  };
+  std::vector<Frame> frames;
   while (!stack.empty()) {
     const Part p = stack.back();
     stack.pop_back();
@@ -252,8 +259,9 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
     }
     // The cut: a plane p(v) = c_v · d = t for one of kDirections directions and a threshold t at
     // one of the sampled quantiles; sides by the key (p, id), a total order, so both are non-empty.
-    // Each candidate is scored by its exact separator size (one pass over the part; only vertices
-    // within their neighbour reach of the plane are examined) and balance: for surfaces the
+    // Each candidate is scored by the smaller of its two boundaries (an upper bound of the separator
+    // found below; one pass over the part; only vertices within their neighbour reach of the plane
+    // are examined) and balance: for surfaces the
     // coordinate axes are often far from the thinnest cut, and the top separators dominate the
     // factorisation's flops (their dense blocks are cubic in the separator size).
     const int ndirs = size >= kSearchSize ? kDirections : kSmallDirections;
@@ -261,7 +269,6 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
     float best_d[3] = {1.0f, 0.0f, 0.0f};
     Key best_t{0.0f, 0};
     double best_score = -1.0;
-    int best_cut = 0;
     for (int di = 0; di < ndirs; ++di) {
       const float* d = kDirection[di];
       for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].at] = dot(nodes[k].c, d);
@@ -315,7 +322,6 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
           best_score = score;
           std::copy(d, d + 3, best_d);
           best_t = t[j];
-          best_cut = counts[j][0] <= counts[j][1] ? 0 : 1;  // the separator is the smaller boundary
         }
       }
     }
@@ -325,7 +331,6 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
       for (Index k = p.begin; k < p.end; ++k) sample.push_back({proj[nodes[k].at], nodes[k].id});
       std::nth_element(sample.begin(), sample.begin() + size / 2, sample.end());
       best_t = sample[size / 2];
-      best_cut = 0;
     } else {
       for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].at] = dot(nodes[k].c, best_d);
     }
@@ -333,19 +338,101 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
     left.clear();
     right.clear();
     sep.clear();
+    // The separator: a minimum vertex cover of the edges across the plane (König: from a maximum
+    // matching of the bipartite graph of the two sides' boundary vertices), never larger than
+    // either side's boundary.
+    bnd[0].clear();
+    bnd[1].clear();
     for (Index k = p.begin; k < p.end; ++k) {
       const Node& node = nodes[k];
+      if (std::abs(proj[node.at] - best_t.p) > node.reach) continue;
       const int side = side_of(node.at);
-      bool boundary = false;
-      if (side == best_cut && std::abs(proj[node.at] - best_t.p) <= node.reach) {
-        for (int e = deg[node.at]; e < deg[node.at + 1] && !boundary; ++e) {
-          const int w = adj[e];
-          boundary = proj[w] == proj[w] && side_of(w) != side;
+      for (int e = deg[node.at]; e < deg[node.at + 1]; ++e) {
+        const int w = adj[e];
+        if (proj[w] == proj[w] && side_of(w) != side) {
+          where[node.at] = static_cast<int>(bnd[side].size());
+          bnd[side].push_back(node.at);
+          break;
         }
       }
-      if (boundary) sep.push_back(node);
-      else if (side == 0) left.push_back(node);
+    }
+    // Crossing edges from side 0's boundary, in indices of bnd[1].
+    const int n0 = static_cast<int>(bnd[0].size()), n1 = static_cast<int>(bnd[1].size());
+    cxadj.assign(static_cast<size_t>(n0) + 1, 0);
+    cadj.clear();
+    for (int i = 0; i < n0; ++i) {
+      const int v = bnd[0][i];
+      for (int e = deg[v]; e < deg[v + 1]; ++e) {
+        const int w = adj[e];
+        if (proj[w] == proj[w] && side_of(w) == 1) cadj.push_back(where[w]);
+      }
+      cxadj[i + 1] = static_cast<int>(cadj.size());
+    }
+    mate0.assign(static_cast<size_t>(n0), -1);
+    mate1.assign(static_cast<size_t>(n1), -1);
+    for (int i = 0; i < n0; ++i)  // greedy start
+      for (int e = cxadj[i]; e < cxadj[i + 1]; ++e)
+        if (mate1[cadj[e]] < 0) {
+          mate1[cadj[e]] = i;
+          mate0[i] = cadj[e];
+          break;
+        }
+    seen.assign(static_cast<size_t>(n1), 0);
+    int visit = 0;
+    for (int i0 = 0; i0 < n0; ++i0) {  // augmenting paths (depth-first, iterative)
+      if (mate0[i0] >= 0) continue;
+      ++visit;
+      frames.clear();
+      frames.push_back({i0, cxadj[i0], -1});
+      while (!frames.empty()) {
+        Frame& f = frames.back();
+        if (f.next == cxadj[f.u + 1]) {
+          frames.pop_back();
+          continue;
+        }
+        const int w = cadj[f.next++];
+        if (seen[w] == visit) continue;
+        seen[w] = visit;
+        f.via = w;
+        if (mate1[w] < 0) {  // free: flip the path
+          for (const Frame& g : frames) {
+            mate0[g.u] = g.via;
+            mate1[g.via] = g.u;
+          }
+          break;
+        }
+        frames.push_back({mate1[w], cxadj[mate1[w]], -1});
+      }
+    }
+    // Z: reachable from side 0's unmatched vertices by alternating paths; the cover is side 0's
+    // boundary outside Z and side 1's inside.
+    in_z0.assign(static_cast<size_t>(n0), 0);
+    std::fill(seen.begin(), seen.end(), 0);
+    queue.clear();
+    for (int i = 0; i < n0; ++i)
+      if (mate0[i] < 0) {
+        in_z0[i] = 1;
+        queue.push_back(i);
+      }
+    for (size_t q = 0; q < queue.size(); ++q)
+      for (int e = cxadj[queue[q]]; e < cxadj[queue[q] + 1]; ++e) {
+        const int w = cadj[e];
+        if (seen[w]) continue;
+        seen[w] = 1;
+        const int u = mate1[w];
+        if (u >= 0 && !in_z0[u]) {
+          in_z0[u] = 1;
+          queue.push_back(u);
+        }
+      }
+    for (int i = 0; i < n0; ++i) where[bnd[0][i]] = in_z0[i] ? -1 : -2;  // -2: in the cover
+    for (int i = 0; i < n1; ++i) where[bnd[1][i]] = seen[i] ? -2 : -1;
+    for (Index k = p.begin; k < p.end; ++k) {
+      const Node& node = nodes[k];
+      if (where[node.at] == -2) sep.push_back(node);
+      else if (side_of(node.at) == 0) left.push_back(node);
       else right.push_back(node);
+      where[node.at] = -1;
     }
     for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].at] = kNotInPart;
     // Layout: [left][right][separator], the separator eliminated last.
