@@ -26,6 +26,13 @@ constexpr int kThresholds = 5;
 constexpr double kQuantileLo = 0.38, kQuantileHi = 0.62;
 constexpr Index kSample = 1024;
 constexpr Index kPiecesMin = 1024;
+// Parts of at least kFlowMin vertices look for a smaller separator than the plane's cover among
+// the vertices within kBandDepth graph steps of the plane's boundary. Measured on armadillo x16
+// (nested ordering, one thread; flops / ordering CPU s): no band 30.4 / 2.93, depth 1 from 4096
+// 27.3 / 3.22, depth 2 from 4096 25.9 / 3.43, from 16384 27.2 / 3.05, from 256 24.6 / 4.45;
+// depth 3 from 256 23.9 / 5.4.
+constexpr Index kFlowMin = 4096;
+constexpr int kBandDepth = 2;
 constexpr int kSmallDirections = 3;
 constexpr float kR2 = 0.70710678f;
 constexpr float kDirection[kDirections][3] = {{1, 0, 0},      {0, 1, 0},     {0, 0, 1},
@@ -205,6 +212,12 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
     int u, next, via;
   };
   std::vector<Frame> frames;
+  // Band flow scratch: bidx[] (by label) is -1 off the band.
+  std::vector<int> bidx(static_cast<size_t>(n), -1), band, bdepth, head, level, cur, path;
+  struct Arc {
+    int to, next, cap;
+  };
+  std::vector<Arc> arcs;
   while (!stack.empty()) {
     const Part p = stack.back();
     stack.pop_back();
@@ -427,10 +440,132 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
       }
     for (int i = 0; i < n0; ++i) where[bnd[0][i]] = in_z0[i] ? -1 : -2;  // -2: in the cover
     for (int i = 0; i < n1; ++i) where[bnd[1][i]] = seen[i] ? -2 : -1;
+    int cover_size = 0;
+    for (int i = 0; i < n0; ++i) cover_size += !in_z0[i];
+    for (int i = 0; i < n1; ++i) cover_size += seen[i] != 0;
+    if (size >= kFlowMin && cover_size > 0) {
+      // A smaller separator near the plane: the minimum vertex cut between the two sides beyond a
+      // band of kBandDepth graph steps around the boundary (max flow with unit vertex capacities;
+      // the cover above is such a cut, so the search stops when the flow reaches its size).
+      band.clear();
+      bdepth.clear();
+      for (int side = 0; side < 2; ++side)
+        for (int v : bnd[side]) {
+          bidx[v] = static_cast<int>(band.size());
+          band.push_back(v);
+          bdepth.push_back(0);
+        }
+      for (size_t q = 0; q < band.size(); ++q) {
+        if (bdepth[q] >= kBandDepth) continue;
+        const int v = band[q];
+        for (int e = deg[v]; e < deg[v + 1]; ++e) {
+          const int w = adj[e];
+          if (proj[w] != proj[w] || bidx[w] >= 0) continue;
+          bidx[w] = static_cast<int>(band.size());
+          band.push_back(w);
+          bdepth.push_back(bdepth[q] + 1);
+        }
+      }
+      const int m = static_cast<int>(band.size()), src = 2 * m, snk = 2 * m + 1;
+      head.assign(static_cast<size_t>(2 * m + 2), -1);
+      arcs.clear();
+      auto add_arc = [&](int a, int b, int c) {
+        arcs.push_back({b, head[a], c});
+        head[a] = static_cast<int>(arcs.size()) - 1;
+        arcs.push_back({a, head[b], 0});
+        head[b] = static_cast<int>(arcs.size()) - 1;
+      };
+      constexpr int kInf = 1 << 29;
+      bool touches[2] = {false, false};
+      for (int i = 0; i < m; ++i) {
+        const int v = band[i];
+        add_arc(2 * i, 2 * i + 1, 1);
+        bool to_side[2] = {false, false};
+        for (int e = deg[v]; e < deg[v + 1]; ++e) {
+          const int w = adj[e];
+          if (proj[w] != proj[w]) continue;
+          if (bidx[w] >= 0) add_arc(2 * i + 1, 2 * bidx[w], kInf);
+          else to_side[side_of(w)] = true;
+        }
+        if (to_side[0]) add_arc(src, 2 * i, kInf);
+        if (to_side[1]) add_arc(2 * i + 1, snk, kInf);
+        touches[0] |= to_side[0];
+        touches[1] |= to_side[1];
+      }
+      int flow = 0;
+      if (touches[0] && touches[1]) {
+        // Dinic: BFS levels, then blocking flow by depth-first search with current arcs.
+        level.resize(static_cast<size_t>(2 * m + 2));
+        cur.resize(static_cast<size_t>(2 * m + 2));
+        while (flow < cover_size) {
+          std::fill(level.begin(), level.end(), -1);
+          level[src] = 0;
+          queue.clear();
+          queue.push_back(src);
+          for (size_t q = 0; q < queue.size(); ++q)
+            for (int a = head[queue[q]]; a >= 0; a = arcs[a].next)
+              if (arcs[a].cap > 0 && level[arcs[a].to] < 0) {
+                level[arcs[a].to] = level[queue[q]] + 1;
+                queue.push_back(arcs[a].to);
+              }
+          if (level[snk] < 0) break;
+          std::copy(head.begin(), head.end(), cur.begin());
+          for (;;) {  // one augmenting path of unit flow per round (vertex capacities are 1)
+            path.clear();
+            int x = src;
+            bool found = false;
+            while (true) {
+              if (x == snk) {
+                found = true;
+                break;
+              }
+              int& a = cur[x];
+              while (a >= 0 && !(arcs[a].cap > 0 && level[arcs[a].to] == level[x] + 1)) a = arcs[a].next;
+              if (a < 0) {
+                if (path.empty()) break;
+                level[x] = -1;  // dead end
+                const int back = path.back();
+                path.pop_back();
+                x = arcs[back ^ 1].to;
+                continue;
+              }
+              path.push_back(a);
+              x = arcs[a].to;
+            }
+            if (!found) break;
+            for (int a : path) {
+              arcs[a].cap -= 1;
+              arcs[a ^ 1].cap += 1;
+            }
+            if (++flow >= cover_size) break;
+          }
+        }
+      }
+      if (touches[0] && touches[1] && flow < cover_size) {
+        // The cut: band vertices whose in-node the source reaches in the residual graph and whose
+        // out-node it does not; the reached ones go to side 0, the rest to side 1.
+        std::fill(level.begin(), level.end(), -1);
+        level[src] = 0;
+        queue.clear();
+        queue.push_back(src);
+        for (size_t q = 0; q < queue.size(); ++q)
+          for (int a = head[queue[q]]; a >= 0; a = arcs[a].next)
+            if (arcs[a].cap > 0 && level[arcs[a].to] < 0) {
+              level[arcs[a].to] = 0;
+              queue.push_back(arcs[a].to);
+            }
+        for (int i = 0; i < m; ++i) {
+          const bool in = level[2 * i] >= 0, out = level[2 * i + 1] >= 0;
+          where[band[i]] = in && !out ? -2 : in ? -3 : -4;
+        }
+      }
+      for (int v : band) bidx[v] = -1;
+    }
     for (Index k = p.begin; k < p.end; ++k) {
       const Node& node = nodes[k];
-      if (where[node.at] == -2) sep.push_back(node);
-      else if (side_of(node.at) == 0) left.push_back(node);
+      const int w = where[node.at];
+      if (w == -2) sep.push_back(node);
+      else if ((w == -3 ? 0 : w == -4 ? 1 : side_of(node.at)) == 0) left.push_back(node);
       else right.push_back(node);
       where[node.at] = -1;
     }

@@ -222,7 +222,7 @@ TEST(HybridNestedDissection, BeatsGeometricDissectionOnASurface) {
   if (!SpdSolver::cholmod_available()) GTEST_SKIP() << "fill is measured with CHOLMOD";
   const TriMesh mesh = read_mesh(test::shared_mesh("armadillo_43k.obj"));
   const SparseMatrixd A = face_coupling(mesh.F, mesh.V.rows());
-  const std::vector<int> perm = hybrid_nested_dissection(A, mesh.V, 4000);
+  const std::vector<int> perm = hybrid_nested_dissection(A, mesh.V, 1000);
   std::vector<int> sorted = perm, identity(perm.size());
   std::sort(sorted.begin(), sorted.end());
   std::iota(identity.begin(), identity.end(), 0);
@@ -234,7 +234,7 @@ TEST(HybridNestedDissection, BeatsGeometricDissectionOnASurface) {
   // The concurrent halves write disjoint ranges: any thread count gives the same order.
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    EXPECT_EQ(hybrid_nested_dissection(A, mesh.V, 4000), perm);
+    EXPECT_EQ(hybrid_nested_dissection(A, mesh.V, 1000), perm);
   }
   // Parts below the threshold are geometric dissection's.
   EXPECT_EQ(hybrid_nested_dissection(A, mesh.V, A.rows() + 1), geometric_nested_dissection(A, mesh.V));

@@ -82,10 +82,11 @@ std::string outdated_openblas_coretype();
 
 /// Nested dissection ordering from coordinates, for matrices whose unknowns are points of a surface
 /// or volume mesh (row i of `points` is unknown i's position): recursive plane cuts, the separator
-/// being a minimum vertex cover of the matrix couplings across the plane; big parts try
-/// nine plane directions at five quantiles and keep the smallest separator (balance-weighted),
-/// small ones the three axes at the median; parts below `leaf_size` keep their order. Far cheaper
-/// than METIS (no graph coarsening); on the shared meshes 1.5-2.5 times METIS's flops. Reads the pattern of A's
+/// being a minimum vertex cover of the matrix couplings across the plane, or in big parts the
+/// minimum vertex cut within two graph steps of it (max flow); big parts try nine plane directions
+/// at five quantiles and keep the smallest boundary (balance-weighted), small ones the three axes
+/// at the median; parts below `leaf_size` keep their order. Far cheaper than METIS (no graph
+/// coarsening); on armadillo x16 (692k unknowns) 1.45 times METIS's flops. Reads the pattern of A's
 /// lower triangle. \return perm with perm[k] = the unknown eliminated k-th.
 /// \throw InvalidInputError when points has not A.rows() rows.
 std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMatrixX3d& points, Index leaf_size = 32);
@@ -93,8 +94,8 @@ std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMa
 /// Nested dissection ordering for the same matrices: METIS vertex separators (graph-based, so they
 /// follow the surface's thinnest cuts rather than planes) for parts of at least `metis_min_part`
 /// unknowns, geometric_nested_dissection inside the smaller parts, the two halves of each cut
-/// ordered concurrently. On the vertex update's matrices (armadillo x16, 692k unknowns) 0.63 of
-/// geometric dissection's flops for about 1 s more CPU time; METIS all
+/// ordered concurrently. On the vertex update's matrices (armadillo x16, 692k unknowns) 0.77 of
+/// geometric dissection's flops for a little more CPU time; METIS all
 /// the way down saves more flops but orders for longer than the factorisation it saves. Without METIS at build time it is geometric_nested_dissection.
 /// Deterministic for any thread count. \return perm with perm[k] = the unknown eliminated k-th.
 /// \throw InvalidInputError when points has not A.rows() rows.
