@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rgnf/errors.h"
@@ -24,6 +26,13 @@ constexpr int kThresholds = 5;
 constexpr double kQuantileLo = 0.38, kQuantileHi = 0.62;
 constexpr Index kSample = 1024;
 constexpr Index kPiecesMin = 1024;
+// Parts of at least kFlowMin vertices look for a smaller separator than the plane's cover among
+// the vertices within kBandDepth graph steps of the plane's boundary. Measured on armadillo x16
+// (nested ordering, one thread; flops / ordering CPU s): no band 30.4 / 2.93, depth 1 from 4096
+// 27.3 / 3.22, depth 2 from 4096 25.9 / 3.43, from 16384 27.2 / 3.05, from 256 24.6 / 4.45;
+// depth 3 from 256 23.9 / 5.4.
+constexpr Index kFlowMin = 4096;
+constexpr int kBandDepth = 2;
 constexpr int kSmallDirections = 3;
 constexpr float kR2 = 0.70710678f;
 constexpr float kDirection[kDirections][3] = {{1, 0, 0},      {0, 1, 0},     {0, 0, 1},
@@ -76,34 +85,102 @@ std::vector<int> geometric_nested_dissection(const SparseMatrixd& A, const RowMa
   return detail::geometric_dissection(detail::symmetric_adjacency(A), points, leaf_size);
 }
 
-std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d& points, Index leaf_size) {
+std::vector<int> detail::spatial_order(const RowMatrixX3d& points) {
+  const Index n = points.rows();
+  if (n == 0) return {};
+  const Eigen::RowVector3d lo = points.colwise().minCoeff(), hi = points.colwise().maxCoeff();
+  const double extent = (hi - lo).maxCoeff();
+  const double scale = extent > 0.0 ? 1023.0 / extent : 0.0;
+  auto spread = [](uint64_t x) {  // bit i of x to bit 3i
+    x = (x | x << 16) & 0x030000ffull;
+    x = (x | x << 8) & 0x0300f00full;
+    x = (x | x << 4) & 0x030c30c3ull;
+    x = (x | x << 2) & 0x09249249ull;
+    return x;
+  };
+  std::vector<uint64_t> code(static_cast<size_t>(n));  // 30-bit Morton code, then the vertex
+  for (Index v = 0; v < n; ++v) {
+    uint64_t m = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double t = (points(v, a) - lo[a]) * scale;
+      m |= spread(t >= 0.0 ? static_cast<uint64_t>(std::min(t, 1023.0)) : 0) << a;  // NaN goes to 0
+    }
+    code[v] = m << 32 | static_cast<uint64_t>(v);
+  }
+  std::sort(code.begin(), code.end());
+  std::vector<int> order(static_cast<size_t>(n));
+  for (Index k = 0; k < n; ++k) order[k] = static_cast<int>(code[k] & 0xffffffffu);
+  return order;
+}
+
+detail::Graph detail::relabel(const Graph& graph, const std::vector<int>& order) {
+  const size_t n = order.size();
+  std::vector<int> label(n);
+  for (size_t k = 0; k < n; ++k) label[order[k]] = static_cast<int>(k);
+  Graph g;
+  g.xadj.resize(n + 1);
+  g.adj.resize(graph.adj.size());
+  g.xadj[0] = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const int v = order[k];
+    int out = g.xadj[k];
+    for (int e = graph.xadj[v]; e < graph.xadj[v + 1]; ++e) g.adj[out++] = label[graph.adj[e]];
+    g.xadj[k + 1] = out;
+  }
+  return g;
+}
+
+std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatrixX3d& points, Index leaf_size,
+                                              bool reorder, const std::vector<int>* ids) {
   const Index n = points.rows();
   leaf_size = std::max<Index>(leaf_size, 1);
+  // Working labels in spatial order: every pass below reads the positions and marks of a vertex's
+  // neighbours, and in a subdivided mesh's numbering (each level appends its midpoints) those reads
+  // miss the cache (measured at 692k unknowns: 5.6 s -> 3.7 s). The vertex ids still break ties and
+  // fill perm, so the ordering does not depend on the labels.
+  std::vector<int> orig;
+  Graph relabelled;
+  if (reorder) {
+    orig = spatial_order(points);
+    relabelled = relabel(graph, orig);
+  } else {
+    orig.resize(static_cast<size_t>(n));
+    std::iota(orig.begin(), orig.end(), 0);
+  }
+  std::vector<int> label(static_cast<size_t>(n)), tie(static_cast<size_t>(n));
+  for (Index k = 0; k < n; ++k) {
+    label[orig[k]] = static_cast<int>(k);
+    tie[k] = ids != nullptr ? (*ids)[orig[k]] : orig[k];
+  }
+  const Graph& g = reorder ? relabelled : graph;
   const std::vector<int>& deg = g.xadj;
   const std::vector<int>& adj = g.adj;
 
   // Per vertex: float coordinates and the farthest reach of a matrix neighbour (slightly enlarged
   // for rounding). A vertex can have a neighbour across a plane c · d = t only if |c · d - t| <=
   // reach: only that slab is examined for separator vertices. (A vertex missed by rounding would
-  // only cost fill, never correctness: any order is a valid permutation.)
+  // only cost fill, never correctness: any order is a valid permutation.) Nodes start in the order
+  // of their ids; `at` is the working label, `id` the vertex's id (the tie-break).
   struct Node {
     float c[3];
     float reach;
-    int id;
+    int id, at;
   };
   std::vector<float> coord(static_cast<size_t>(n) * 3);
   std::vector<Node> nodes(static_cast<size_t>(n));
-  for (Index v = 0; v < n; ++v)
-    for (int a = 0; a < 3; ++a) coord[3 * v + a] = static_cast<float>(points(v, a));
+  for (Index k = 0; k < n; ++k)
+    for (int a = 0; a < 3; ++a) coord[3 * k + a] = static_cast<float>(points(orig[k], a));
   for (Index v = 0; v < n; ++v) {
     Node& node = nodes[v];
-    node.id = static_cast<int>(v);
-    for (int a = 0; a < 3; ++a) node.c[a] = coord[3 * v + a];
+    node.at = label[v];
+    node.id = tie[node.at];
+    const int k = node.at;
+    for (int a = 0; a < 3; ++a) node.c[a] = coord[3 * k + a];
     double r2 = 0.0;
-    for (int k = deg[v]; k < deg[v + 1]; ++k) {
+    for (int e = deg[k]; e < deg[k + 1]; ++e) {
       double d2 = 0.0;
       for (int a = 0; a < 3; ++a) {
-        const double x = static_cast<double>(coord[3 * adj[k] + a]) - node.c[a];
+        const double x = static_cast<double>(coord[3 * adj[e] + a]) - node.c[a];
         d2 += x * x;
       }
       r2 = std::max(r2, d2);
@@ -111,7 +188,8 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
     const double scale = std::abs(node.c[0]) + std::abs(node.c[1]) + std::abs(node.c[2]);
     node.reach = static_cast<float>(std::sqrt(r2) * (1.0 + 1e-5) + 1e-6 * scale);
   }
-  // c · d of the current part's vertices by vertex id, NaN elsewhere: "w is in the part" is then
+  if (ids != nullptr) std::sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) { return a.id < b.id; });
+  // c · d of the current part's vertices by label, NaN elsewhere: "w is in the part" is then
   // read from the same cache line as its position (vertices leave the part once it is split).
   constexpr float kNotInPart = std::numeric_limits<float>::quiet_NaN();
   std::vector<float> proj(static_cast<size_t>(n), kNotInPart);
@@ -127,17 +205,30 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
   int stamp = 0;
   std::vector<Node> left, right, sep;
   std::vector<int> queue;
+  // Separator cover scratch: where[] (by label) is -1 off the boundary, else the index in bnd[side].
+  std::vector<int> where(static_cast<size_t>(n), -1), bnd[2], cxadj, cadj, mate0, mate1, seen;
+  std::vector<char> in_z0;
+  struct Frame {
+    int u, next, via;
+  };
+  std::vector<Frame> frames;
+  // Band flow scratch: bidx[] (by label) is -1 off the band.
+  std::vector<int> bidx(static_cast<size_t>(n), -1), band, bdepth, head, level, cur, path;
+  struct Arc {
+    int to, next, cap;
+  };
+  std::vector<Arc> arcs;
   while (!stack.empty()) {
     const Part p = stack.back();
     stack.pop_back();
     const Index size = p.end - p.begin;
     const auto first = nodes.begin() + p.begin, last = nodes.begin() + p.end;
     if (size <= leaf_size) {
-      for (Index k = p.begin; k < p.end; ++k) perm[p.out + (k - p.begin)] = nodes[k].id;
+      for (Index k = p.begin; k < p.end; ++k) perm[p.out + (k - p.begin)] = orig[nodes[k].at];
       continue;
     }
     ++stamp;
-    for (Index k = p.begin; k < p.end; ++k) part[nodes[k].id] = stamp;
+    for (Index k = p.begin; k < p.end; ++k) part[nodes[k].at] = stamp;
     // A part that falls apart needs no separator: its connected pieces are ordered one after the
     // other (after a few cuts a real shape's halves are unions of limbs; a plane through all of
     // them would cost the sum of their cross-sections).
@@ -146,7 +237,7 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
       int pieces = 0;
       queue.clear();
       for (Index k = p.begin; k < p.end; ++k) {
-        const int seed = nodes[k].id;
+        const int seed = nodes[k].at;
         if (part[seed] != label_base - 1) continue;  // already labelled
         part[seed] = label_base + pieces;
         queue.push_back(seed);
@@ -166,23 +257,24 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
       if (pieces > 1) {
         // Group the nodes by piece (stable counting sort) and order each piece on its own.
         std::vector<Index> count(static_cast<size_t>(pieces) + 1, 0);
-        for (Index k = p.begin; k < p.end; ++k) ++count[part[nodes[k].id] - label_base + 1];
+        for (Index k = p.begin; k < p.end; ++k) ++count[part[nodes[k].at] - label_base + 1];
         for (int c = 0; c < pieces; ++c) count[c + 1] += count[c];
         left.assign(first, last);
         std::vector<Index> fill(count.begin(), count.end() - 1);
-        for (const Node& node : left) nodes[p.begin + fill[part[node.id] - label_base]++] = node;
+        for (const Node& node : left) nodes[p.begin + fill[part[node.at] - label_base]++] = node;
         for (int c = 0; c < pieces; ++c) {
           stack.push_back({p.begin + count[c], p.begin + count[c + 1], p.out + count[c]});
         }
         continue;
       }
       ++stamp;
-      for (Index k = p.begin; k < p.end; ++k) part[nodes[k].id] = stamp;
+      for (Index k = p.begin; k < p.end; ++k) part[nodes[k].at] = stamp;
     }
     // The cut: a plane p(v) = c_v · d = t for one of kDirections directions and a threshold t at
     // one of the sampled quantiles; sides by the key (p, id), a total order, so both are non-empty.
-    // Each candidate is scored by its exact separator size (one pass over the part; only vertices
-    // within their neighbour reach of the plane are examined) and balance: for surfaces the
+    // Each candidate is scored by the smaller of its two boundaries (an upper bound of the separator
+    // found below; one pass over the part; only vertices within their neighbour reach of the plane
+    // are examined) and balance: for surfaces the
     // coordinate axes are often far from the thinnest cut, and the top separators dominate the
     // factorisation's flops (their dense blocks are cubic in the separator size).
     const int ndirs = size >= kSearchSize ? kDirections : kSmallDirections;
@@ -190,14 +282,13 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
     float best_d[3] = {1.0f, 0.0f, 0.0f};
     Key best_t{0.0f, 0};
     double best_score = -1.0;
-    int best_cut = 0;
     for (int di = 0; di < ndirs; ++di) {
       const float* d = kDirection[di];
-      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = dot(nodes[k].c, d);
+      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].at] = dot(nodes[k].c, d);
       // Thresholds from a sample's quantiles (exact balance is counted below).
       sample.clear();
       const Index stride = std::max<Index>(1, size / kSample);
-      for (Index k = p.begin; k < p.end; k += stride) sample.push_back({proj[nodes[k].id], nodes[k].id});
+      for (Index k = p.begin; k < p.end; k += stride) sample.push_back({proj[nodes[k].at], nodes[k].id});
       Key t[kThresholds];
       auto quantile = [&](double q) { return std::min(sample.size() - 1, static_cast<size_t>(q * static_cast<double>(sample.size()))); };
       if (nthr == 1) {
@@ -212,7 +303,7 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
       Index sizes[kThresholds] = {}, counts[kThresholds][2] = {};
       for (Index k = p.begin; k < p.end; ++k) {
         const Node& node = nodes[k];
-        const Key key{proj[node.id], node.id};
+        const Key key{proj[node.at], node.id};
         unsigned open = 0, side_bits = 0;  // thresholds whose slab holds the node; its sides
         for (int j = 0; j < nthr; ++j) {
           const bool right_side = !(key < t[j]);
@@ -220,11 +311,11 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
           side_bits |= static_cast<unsigned>(right_side) << j;
           if (std::abs(key.p - t[j].p) <= node.reach) open |= 1u << j;
         }
-        for (int e = deg[node.id]; e < deg[node.id + 1] && open != 0; ++e) {
+        for (int e = deg[node.at]; e < deg[node.at + 1] && open != 0; ++e) {
           const int w = adj[e];
           const float pw = proj[w];
           if (pw != pw) continue;  // not in this part
-          const Key kw{pw, w};
+          const Key kw{pw, tie[w]};
           for (unsigned m = open; m != 0; m &= m - 1) {
             const int j = __builtin_ctz(m);
             const unsigned wside = kw < t[j] ? 0u : 1u;
@@ -244,46 +335,248 @@ std::vector<int> detail::geometric_dissection(const Graph& g, const RowMatrixX3d
           best_score = score;
           std::copy(d, d + 3, best_d);
           best_t = t[j];
-          best_cut = counts[j][0] <= counts[j][1] ? 0 : 1;  // the separator is the smaller boundary
         }
       }
     }
     if (best_score < 0.0) {  // every sampled threshold left a side empty: split at the median key
-      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = dot(nodes[k].c, best_d);
+      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].at] = dot(nodes[k].c, best_d);
       sample.clear();
-      for (Index k = p.begin; k < p.end; ++k) sample.push_back({proj[nodes[k].id], nodes[k].id});
+      for (Index k = p.begin; k < p.end; ++k) sample.push_back({proj[nodes[k].at], nodes[k].id});
       std::nth_element(sample.begin(), sample.begin() + size / 2, sample.end());
       best_t = sample[size / 2];
-      best_cut = 0;
     } else {
-      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = dot(nodes[k].c, best_d);
+      for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].at] = dot(nodes[k].c, best_d);
     }
-    auto side_of = [&](int v) { return Key{proj[v], v} < best_t ? 0 : 1; };
+    auto side_of = [&](int w) { return Key{proj[w], tie[w]} < best_t ? 0 : 1; };
     left.clear();
     right.clear();
     sep.clear();
+    // The separator: a minimum vertex cover of the edges across the plane (König: from a maximum
+    // matching of the bipartite graph of the two sides' boundary vertices), never larger than
+    // either side's boundary.
+    bnd[0].clear();
+    bnd[1].clear();
     for (Index k = p.begin; k < p.end; ++k) {
       const Node& node = nodes[k];
-      const int side = side_of(node.id);
-      bool boundary = false;
-      if (side == best_cut && std::abs(proj[node.id] - best_t.p) <= node.reach) {
-        for (int e = deg[node.id]; e < deg[node.id + 1] && !boundary; ++e) {
-          const int w = adj[e];
-          boundary = proj[w] == proj[w] && side_of(w) != side;
+      if (std::abs(proj[node.at] - best_t.p) > node.reach) continue;
+      const int side = side_of(node.at);
+      for (int e = deg[node.at]; e < deg[node.at + 1]; ++e) {
+        const int w = adj[e];
+        if (proj[w] == proj[w] && side_of(w) != side) {
+          where[node.at] = static_cast<int>(bnd[side].size());
+          bnd[side].push_back(node.at);
+          break;
         }
       }
-      if (boundary) sep.push_back(node);
-      else if (side == 0) left.push_back(node);
-      else right.push_back(node);
     }
-    for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].id] = kNotInPart;
+    // Crossing edges from side 0's boundary, in indices of bnd[1].
+    const int n0 = static_cast<int>(bnd[0].size()), n1 = static_cast<int>(bnd[1].size());
+    cxadj.assign(static_cast<size_t>(n0) + 1, 0);
+    cadj.clear();
+    for (int i = 0; i < n0; ++i) {
+      const int v = bnd[0][i];
+      for (int e = deg[v]; e < deg[v + 1]; ++e) {
+        const int w = adj[e];
+        if (proj[w] == proj[w] && side_of(w) == 1) cadj.push_back(where[w]);
+      }
+      cxadj[i + 1] = static_cast<int>(cadj.size());
+    }
+    mate0.assign(static_cast<size_t>(n0), -1);
+    mate1.assign(static_cast<size_t>(n1), -1);
+    for (int i = 0; i < n0; ++i)  // greedy start
+      for (int e = cxadj[i]; e < cxadj[i + 1]; ++e)
+        if (mate1[cadj[e]] < 0) {
+          mate1[cadj[e]] = i;
+          mate0[i] = cadj[e];
+          break;
+        }
+    seen.assign(static_cast<size_t>(n1), 0);
+    int visit = 0;
+    for (int i0 = 0; i0 < n0; ++i0) {  // augmenting paths (depth-first, iterative)
+      if (mate0[i0] >= 0) continue;
+      ++visit;
+      frames.clear();
+      frames.push_back({i0, cxadj[i0], -1});
+      while (!frames.empty()) {
+        Frame& f = frames.back();
+        if (f.next == cxadj[f.u + 1]) {
+          frames.pop_back();
+          continue;
+        }
+        const int w = cadj[f.next++];
+        if (seen[w] == visit) continue;
+        seen[w] = visit;
+        f.via = w;
+        if (mate1[w] < 0) {  // free: flip the path
+          for (const Frame& g : frames) {
+            mate0[g.u] = g.via;
+            mate1[g.via] = g.u;
+          }
+          break;
+        }
+        frames.push_back({mate1[w], cxadj[mate1[w]], -1});
+      }
+    }
+    // Z: reachable from side 0's unmatched vertices by alternating paths; the cover is side 0's
+    // boundary outside Z and side 1's inside.
+    in_z0.assign(static_cast<size_t>(n0), 0);
+    std::fill(seen.begin(), seen.end(), 0);
+    queue.clear();
+    for (int i = 0; i < n0; ++i)
+      if (mate0[i] < 0) {
+        in_z0[i] = 1;
+        queue.push_back(i);
+      }
+    for (size_t q = 0; q < queue.size(); ++q)
+      for (int e = cxadj[queue[q]]; e < cxadj[queue[q] + 1]; ++e) {
+        const int w = cadj[e];
+        if (seen[w]) continue;
+        seen[w] = 1;
+        const int u = mate1[w];
+        if (u >= 0 && !in_z0[u]) {
+          in_z0[u] = 1;
+          queue.push_back(u);
+        }
+      }
+    for (int i = 0; i < n0; ++i) where[bnd[0][i]] = in_z0[i] ? -1 : -2;  // -2: in the cover
+    for (int i = 0; i < n1; ++i) where[bnd[1][i]] = seen[i] ? -2 : -1;
+    int cover_size = 0;
+    for (int i = 0; i < n0; ++i) cover_size += !in_z0[i];
+    for (int i = 0; i < n1; ++i) cover_size += seen[i] != 0;
+    if (size >= kFlowMin && cover_size > 0) {
+      // A smaller separator near the plane: the minimum vertex cut between the two sides beyond a
+      // band of kBandDepth graph steps around the boundary (max flow with unit vertex capacities;
+      // the cover above is such a cut, so the search stops when the flow reaches its size).
+      band.clear();
+      bdepth.clear();
+      for (int side = 0; side < 2; ++side)
+        for (int v : bnd[side]) {
+          bidx[v] = static_cast<int>(band.size());
+          band.push_back(v);
+          bdepth.push_back(0);
+        }
+      for (size_t q = 0; q < band.size(); ++q) {
+        if (bdepth[q] >= kBandDepth) continue;
+        const int v = band[q];
+        for (int e = deg[v]; e < deg[v + 1]; ++e) {
+          const int w = adj[e];
+          if (proj[w] != proj[w] || bidx[w] >= 0) continue;
+          bidx[w] = static_cast<int>(band.size());
+          band.push_back(w);
+          bdepth.push_back(bdepth[q] + 1);
+        }
+      }
+      const int m = static_cast<int>(band.size()), src = 2 * m, snk = 2 * m + 1;
+      head.assign(static_cast<size_t>(2 * m + 2), -1);
+      arcs.clear();
+      auto add_arc = [&](int a, int b, int c) {
+        arcs.push_back({b, head[a], c});
+        head[a] = static_cast<int>(arcs.size()) - 1;
+        arcs.push_back({a, head[b], 0});
+        head[b] = static_cast<int>(arcs.size()) - 1;
+      };
+      constexpr int kInf = 1 << 29;
+      bool touches[2] = {false, false};
+      for (int i = 0; i < m; ++i) {
+        const int v = band[i];
+        add_arc(2 * i, 2 * i + 1, 1);
+        bool to_side[2] = {false, false};
+        for (int e = deg[v]; e < deg[v + 1]; ++e) {
+          const int w = adj[e];
+          if (proj[w] != proj[w]) continue;
+          if (bidx[w] >= 0) add_arc(2 * i + 1, 2 * bidx[w], kInf);
+          else to_side[side_of(w)] = true;
+        }
+        if (to_side[0]) add_arc(src, 2 * i, kInf);
+        if (to_side[1]) add_arc(2 * i + 1, snk, kInf);
+        touches[0] |= to_side[0];
+        touches[1] |= to_side[1];
+      }
+      int flow = 0;
+      if (touches[0] && touches[1]) {
+        // Dinic: BFS levels, then blocking flow by depth-first search with current arcs.
+        level.resize(static_cast<size_t>(2 * m + 2));
+        cur.resize(static_cast<size_t>(2 * m + 2));
+        while (flow < cover_size) {
+          std::fill(level.begin(), level.end(), -1);
+          level[src] = 0;
+          queue.clear();
+          queue.push_back(src);
+          for (size_t q = 0; q < queue.size(); ++q)
+            for (int a = head[queue[q]]; a >= 0; a = arcs[a].next)
+              if (arcs[a].cap > 0 && level[arcs[a].to] < 0) {
+                level[arcs[a].to] = level[queue[q]] + 1;
+                queue.push_back(arcs[a].to);
+              }
+          if (level[snk] < 0) break;
+          std::copy(head.begin(), head.end(), cur.begin());
+          for (;;) {  // one augmenting path of unit flow per round (vertex capacities are 1)
+            path.clear();
+            int x = src;
+            bool found = false;
+            while (true) {
+              if (x == snk) {
+                found = true;
+                break;
+              }
+              int& a = cur[x];
+              while (a >= 0 && !(arcs[a].cap > 0 && level[arcs[a].to] == level[x] + 1)) a = arcs[a].next;
+              if (a < 0) {
+                if (path.empty()) break;
+                level[x] = -1;  // dead end
+                const int back = path.back();
+                path.pop_back();
+                x = arcs[back ^ 1].to;
+                continue;
+              }
+              path.push_back(a);
+              x = arcs[a].to;
+            }
+            if (!found) break;
+            for (int a : path) {
+              arcs[a].cap -= 1;
+              arcs[a ^ 1].cap += 1;
+            }
+            if (++flow >= cover_size) break;
+          }
+        }
+      }
+      if (touches[0] && touches[1] && flow < cover_size) {
+        // The cut: band vertices whose in-node the source reaches in the residual graph and whose
+        // out-node it does not; the reached ones go to side 0, the rest to side 1.
+        std::fill(level.begin(), level.end(), -1);
+        level[src] = 0;
+        queue.clear();
+        queue.push_back(src);
+        for (size_t q = 0; q < queue.size(); ++q)
+          for (int a = head[queue[q]]; a >= 0; a = arcs[a].next)
+            if (arcs[a].cap > 0 && level[arcs[a].to] < 0) {
+              level[arcs[a].to] = 0;
+              queue.push_back(arcs[a].to);
+            }
+        for (int i = 0; i < m; ++i) {
+          const bool in = level[2 * i] >= 0, out = level[2 * i + 1] >= 0;
+          where[band[i]] = in && !out ? -2 : in ? -3 : -4;
+        }
+      }
+      for (int v : band) bidx[v] = -1;
+    }
+    for (Index k = p.begin; k < p.end; ++k) {
+      const Node& node = nodes[k];
+      const int w = where[node.at];
+      if (w == -2) sep.push_back(node);
+      else if ((w == -3 ? 0 : w == -4 ? 1 : side_of(node.at)) == 0) left.push_back(node);
+      else right.push_back(node);
+      where[node.at] = -1;
+    }
+    for (Index k = p.begin; k < p.end; ++k) proj[nodes[k].at] = kNotInPart;
     // Layout: [left][right][separator], the separator eliminated last.
     Index k = p.begin;
     for (const Node& node : left) nodes[k++] = node;
     for (const Node& node : right) nodes[k++] = node;
     for (const Node& node : sep) nodes[k++] = node;
     const Index nl = static_cast<Index>(left.size()), nr = static_cast<Index>(right.size());
-    for (size_t s = 0; s < sep.size(); ++s) perm[p.out + nl + nr + static_cast<Index>(s)] = sep[s].id;
+    for (size_t s = 0; s < sep.size(); ++s) perm[p.out + nl + nr + static_cast<Index>(s)] = orig[sep[s].at];
     if (nl > 0) stack.push_back({p.begin, p.begin + nl, p.out});
     if (nr > 0) stack.push_back({p.begin + nl, p.begin + nl + nr, p.out + nl});
   }
