@@ -47,6 +47,174 @@ struct Key {
   int id;
   bool operator<(const Key& o) const { return p != o.p ? p < o.p : id < o.id; }
 };
+/// Minimum vertex cover of a bipartite graph (König's theorem: from a maximum matching, grown by
+/// augmenting paths from a greedy start). Edges go from left vertex i to the right vertices
+/// cadj[cxadj[i] .. cxadj[i + 1]). Scratch is kept between calls.
+class BipartiteCover {
+ public:
+  /// Returns the cover's size; then in_cover_left / in_cover_right say who is in it.
+  int solve(int n0, int n1, const std::vector<int>& cxadj, const std::vector<int>& cadj) {
+    mate0_.assign(static_cast<size_t>(n0), -1);
+    mate1_.assign(static_cast<size_t>(n1), -1);
+    for (int i = 0; i < n0; ++i)  // greedy start
+      for (int e = cxadj[i]; e < cxadj[i + 1]; ++e)
+        if (mate1_[cadj[e]] < 0) {
+          mate1_[cadj[e]] = i;
+          mate0_[i] = cadj[e];
+          break;
+        }
+    seen_.assign(static_cast<size_t>(n1), 0);
+    int visit = 0;
+    for (int i0 = 0; i0 < n0; ++i0) {  // augmenting paths (depth-first, iterative)
+      if (mate0_[i0] >= 0) continue;
+      ++visit;
+      frames_.clear();
+      frames_.push_back({i0, cxadj[i0], -1});
+      while (!frames_.empty()) {
+        Frame& f = frames_.back();
+        if (f.next == cxadj[f.u + 1]) {
+          frames_.pop_back();
+          continue;
+        }
+        const int w = cadj[f.next++];
+        if (seen_[w] == visit) continue;
+        seen_[w] = visit;
+        f.via = w;
+        if (mate1_[w] < 0) {  // free: flip the path
+          for (const Frame& g : frames_) {
+            mate0_[g.u] = g.via;
+            mate1_[g.via] = g.u;
+          }
+          break;
+        }
+        frames_.push_back({mate1_[w], cxadj[mate1_[w]], -1});
+      }
+    }
+    // Z: reachable from the left's unmatched vertices by alternating paths; the cover is the left
+    // outside Z and the right inside.
+    in_z0_.assign(static_cast<size_t>(n0), 0);
+    std::fill(seen_.begin(), seen_.end(), 0);
+    queue_.clear();
+    for (int i = 0; i < n0; ++i)
+      if (mate0_[i] < 0) {
+        in_z0_[i] = 1;
+        queue_.push_back(i);
+      }
+    for (size_t q = 0; q < queue_.size(); ++q)
+      for (int e = cxadj[queue_[q]]; e < cxadj[queue_[q] + 1]; ++e) {
+        const int w = cadj[e];
+        if (seen_[w]) continue;
+        seen_[w] = 1;
+        const int u = mate1_[w];
+        if (u >= 0 && !in_z0_[u]) {
+          in_z0_[u] = 1;
+          queue_.push_back(u);
+        }
+      }
+    int size = 0;
+    for (int i = 0; i < n0; ++i) size += !in_z0_[i];
+    for (int i = 0; i < n1; ++i) size += seen_[i] != 0;
+    return size;
+  }
+  bool in_cover_left(int i) const { return !in_z0_[i]; }
+  bool in_cover_right(int j) const { return seen_[j] != 0; }
+
+ private:
+  struct Frame {
+    int u, next, via;
+  };
+  std::vector<int> mate0_, mate1_, seen_, queue_;
+  std::vector<char> in_z0_;
+  std::vector<Frame> frames_;
+};
+
+/// Max flow on a small network with integer capacities (Dinic: BFS levels, then augmenting paths
+/// along them with current arcs, one unit at a time since the cuts sought have unit capacities),
+/// stopped at a limit; then the source side of the residual graph is a minimum cut.
+class FlowNetwork {
+ public:
+  void reset(int nodes) {
+    head_.assign(static_cast<size_t>(nodes), -1);
+    arcs_.clear();
+  }
+  void add_arc(int a, int b, int cap) {
+    arcs_.push_back({b, head_[a], cap});
+    head_[a] = static_cast<int>(arcs_.size()) - 1;
+    arcs_.push_back({a, head_[b], 0});
+    head_[b] = static_cast<int>(arcs_.size()) - 1;
+  }
+  /// Pushes flow from src to snk until none is left or it reaches `limit`; returns the flow.
+  int max_flow(int src, int snk, int limit) {
+    const size_t nodes = head_.size();
+    level_.resize(nodes);
+    cur_.resize(nodes);
+    int flow = 0;
+    while (flow < limit) {
+      if (!levels(src, true)) break;
+      if (level_[snk] < 0) break;
+      std::copy(head_.begin(), head_.end(), cur_.begin());
+      for (;;) {
+        path_.clear();
+        int x = src;
+        bool found = false;
+        while (true) {
+          if (x == snk) {
+            found = true;
+            break;
+          }
+          int& a = cur_[x];
+          while (a >= 0 && !(arcs_[a].cap > 0 && level_[arcs_[a].to] == level_[x] + 1)) a = arcs_[a].next;
+          if (a < 0) {
+            if (path_.empty()) break;
+            level_[x] = -1;  // dead end
+            const int back = path_.back();
+            path_.pop_back();
+            x = arcs_[back ^ 1].to;
+            continue;
+          }
+          path_.push_back(a);
+          x = arcs_[a].to;
+        }
+        if (!found) break;
+        for (int a : path_) {
+          arcs_[a].cap -= 1;
+          arcs_[a ^ 1].cap += 1;
+        }
+        if (++flow >= limit) break;
+      }
+    }
+    return flow;
+  }
+  /// After max_flow: marks the nodes the source reaches in the residual graph (reached()).
+  void mark_source_side(int src) {
+    level_.resize(head_.size());
+    levels(src, false);
+  }
+  bool reached(int node) const { return level_[node] >= 0; }
+
+ private:
+  struct Arc {
+    int to, next, cap;
+  };
+  // BFS over arcs with capacity left: distances from src (or 0 for every node reached).
+  bool levels(int src, bool distances) {
+    std::fill(level_.begin(), level_.end(), -1);
+    level_[src] = 0;
+    queue_.clear();
+    queue_.push_back(src);
+    for (size_t q = 0; q < queue_.size(); ++q)
+      for (int a = head_[queue_[q]]; a >= 0; a = arcs_[a].next)
+        if (arcs_[a].cap > 0 && level_[arcs_[a].to] < 0) {
+          level_[arcs_[a].to] = distances ? level_[queue_[q]] + 1 : 0;
+          queue_.push_back(arcs_[a].to);
+        }
+    return true;
+  }
+  std::vector<int> head_, level_, cur_, path_, queue_;
+  std::vector<Arc> arcs_;
+};
+
+
 }  // namespace
 
 namespace detail {
@@ -206,18 +374,11 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
   std::vector<Node> left, right, sep;
   std::vector<int> queue;
   // Separator cover scratch: where[] (by label) is -1 off the boundary, else the index in bnd[side].
-  std::vector<int> where(static_cast<size_t>(n), -1), bnd[2], cxadj, cadj, mate0, mate1, seen;
-  std::vector<char> in_z0;
-  struct Frame {
-    int u, next, via;
-  };
-  std::vector<Frame> frames;
+  std::vector<int> where(static_cast<size_t>(n), -1), bnd[2], cxadj, cadj;
+  BipartiteCover cover;
   // Band flow scratch: bidx[] (by label) is -1 off the band.
-  std::vector<int> bidx(static_cast<size_t>(n), -1), band, bdepth, head, level, cur, path;
-  struct Arc {
-    int to, next, cap;
-  };
-  std::vector<Arc> arcs;
+  std::vector<int> bidx(static_cast<size_t>(n), -1), band, bdepth;
+  FlowNetwork net;
   while (!stack.empty()) {
     const Part p = stack.back();
     stack.pop_back();
@@ -381,68 +542,9 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
       }
       cxadj[i + 1] = static_cast<int>(cadj.size());
     }
-    mate0.assign(static_cast<size_t>(n0), -1);
-    mate1.assign(static_cast<size_t>(n1), -1);
-    for (int i = 0; i < n0; ++i)  // greedy start
-      for (int e = cxadj[i]; e < cxadj[i + 1]; ++e)
-        if (mate1[cadj[e]] < 0) {
-          mate1[cadj[e]] = i;
-          mate0[i] = cadj[e];
-          break;
-        }
-    seen.assign(static_cast<size_t>(n1), 0);
-    int visit = 0;
-    for (int i0 = 0; i0 < n0; ++i0) {  // augmenting paths (depth-first, iterative)
-      if (mate0[i0] >= 0) continue;
-      ++visit;
-      frames.clear();
-      frames.push_back({i0, cxadj[i0], -1});
-      while (!frames.empty()) {
-        Frame& f = frames.back();
-        if (f.next == cxadj[f.u + 1]) {
-          frames.pop_back();
-          continue;
-        }
-        const int w = cadj[f.next++];
-        if (seen[w] == visit) continue;
-        seen[w] = visit;
-        f.via = w;
-        if (mate1[w] < 0) {  // free: flip the path
-          for (const Frame& g : frames) {
-            mate0[g.u] = g.via;
-            mate1[g.via] = g.u;
-          }
-          break;
-        }
-        frames.push_back({mate1[w], cxadj[mate1[w]], -1});
-      }
-    }
-    // Z: reachable from side 0's unmatched vertices by alternating paths; the cover is side 0's
-    // boundary outside Z and side 1's inside.
-    in_z0.assign(static_cast<size_t>(n0), 0);
-    std::fill(seen.begin(), seen.end(), 0);
-    queue.clear();
-    for (int i = 0; i < n0; ++i)
-      if (mate0[i] < 0) {
-        in_z0[i] = 1;
-        queue.push_back(i);
-      }
-    for (size_t q = 0; q < queue.size(); ++q)
-      for (int e = cxadj[queue[q]]; e < cxadj[queue[q] + 1]; ++e) {
-        const int w = cadj[e];
-        if (seen[w]) continue;
-        seen[w] = 1;
-        const int u = mate1[w];
-        if (u >= 0 && !in_z0[u]) {
-          in_z0[u] = 1;
-          queue.push_back(u);
-        }
-      }
-    for (int i = 0; i < n0; ++i) where[bnd[0][i]] = in_z0[i] ? -1 : -2;  // -2: in the cover
-    for (int i = 0; i < n1; ++i) where[bnd[1][i]] = seen[i] ? -2 : -1;
-    int cover_size = 0;
-    for (int i = 0; i < n0; ++i) cover_size += !in_z0[i];
-    for (int i = 0; i < n1; ++i) cover_size += seen[i] != 0;
+    const int cover_size = cover.solve(n0, n1, cxadj, cadj);
+    for (int i = 0; i < n0; ++i) where[bnd[0][i]] = cover.in_cover_left(i) ? -2 : -1;  // -2: in the cover
+    for (int i = 0; i < n1; ++i) where[bnd[1][i]] = cover.in_cover_right(i) ? -2 : -1;
     if (size >= kFlowMin && cover_size > 0) {
       // A smaller separator near the plane: the minimum vertex cut between the two sides beyond a
       // band of kBandDepth graph steps around the boundary (max flow with unit vertex capacities;
@@ -467,95 +569,30 @@ std::vector<int> detail::geometric_dissection(const Graph& graph, const RowMatri
         }
       }
       const int m = static_cast<int>(band.size()), src = 2 * m, snk = 2 * m + 1;
-      head.assign(static_cast<size_t>(2 * m + 2), -1);
-      arcs.clear();
-      auto add_arc = [&](int a, int b, int c) {
-        arcs.push_back({b, head[a], c});
-        head[a] = static_cast<int>(arcs.size()) - 1;
-        arcs.push_back({a, head[b], 0});
-        head[b] = static_cast<int>(arcs.size()) - 1;
-      };
+      net.reset(2 * m + 2);
       constexpr int kInf = 1 << 29;
       bool touches[2] = {false, false};
       for (int i = 0; i < m; ++i) {
         const int v = band[i];
-        add_arc(2 * i, 2 * i + 1, 1);
+        net.add_arc(2 * i, 2 * i + 1, 1);
         bool to_side[2] = {false, false};
         for (int e = deg[v]; e < deg[v + 1]; ++e) {
           const int w = adj[e];
           if (proj[w] != proj[w]) continue;
-          if (bidx[w] >= 0) add_arc(2 * i + 1, 2 * bidx[w], kInf);
+          if (bidx[w] >= 0) net.add_arc(2 * i + 1, 2 * bidx[w], kInf);
           else to_side[side_of(w)] = true;
         }
-        if (to_side[0]) add_arc(src, 2 * i, kInf);
-        if (to_side[1]) add_arc(2 * i + 1, snk, kInf);
+        if (to_side[0]) net.add_arc(src, 2 * i, kInf);
+        if (to_side[1]) net.add_arc(2 * i + 1, snk, kInf);
         touches[0] |= to_side[0];
         touches[1] |= to_side[1];
       }
-      int flow = 0;
-      if (touches[0] && touches[1]) {
-        // Dinic: BFS levels, then blocking flow by depth-first search with current arcs.
-        level.resize(static_cast<size_t>(2 * m + 2));
-        cur.resize(static_cast<size_t>(2 * m + 2));
-        while (flow < cover_size) {
-          std::fill(level.begin(), level.end(), -1);
-          level[src] = 0;
-          queue.clear();
-          queue.push_back(src);
-          for (size_t q = 0; q < queue.size(); ++q)
-            for (int a = head[queue[q]]; a >= 0; a = arcs[a].next)
-              if (arcs[a].cap > 0 && level[arcs[a].to] < 0) {
-                level[arcs[a].to] = level[queue[q]] + 1;
-                queue.push_back(arcs[a].to);
-              }
-          if (level[snk] < 0) break;
-          std::copy(head.begin(), head.end(), cur.begin());
-          for (;;) {  // one augmenting path of unit flow per round (vertex capacities are 1)
-            path.clear();
-            int x = src;
-            bool found = false;
-            while (true) {
-              if (x == snk) {
-                found = true;
-                break;
-              }
-              int& a = cur[x];
-              while (a >= 0 && !(arcs[a].cap > 0 && level[arcs[a].to] == level[x] + 1)) a = arcs[a].next;
-              if (a < 0) {
-                if (path.empty()) break;
-                level[x] = -1;  // dead end
-                const int back = path.back();
-                path.pop_back();
-                x = arcs[back ^ 1].to;
-                continue;
-              }
-              path.push_back(a);
-              x = arcs[a].to;
-            }
-            if (!found) break;
-            for (int a : path) {
-              arcs[a].cap -= 1;
-              arcs[a ^ 1].cap += 1;
-            }
-            if (++flow >= cover_size) break;
-          }
-        }
-      }
-      if (touches[0] && touches[1] && flow < cover_size) {
+      if (touches[0] && touches[1] && net.max_flow(src, snk, cover_size) < cover_size) {
         // The cut: band vertices whose in-node the source reaches in the residual graph and whose
         // out-node it does not; the reached ones go to side 0, the rest to side 1.
-        std::fill(level.begin(), level.end(), -1);
-        level[src] = 0;
-        queue.clear();
-        queue.push_back(src);
-        for (size_t q = 0; q < queue.size(); ++q)
-          for (int a = head[queue[q]]; a >= 0; a = arcs[a].next)
-            if (arcs[a].cap > 0 && level[arcs[a].to] < 0) {
-              level[arcs[a].to] = 0;
-              queue.push_back(arcs[a].to);
-            }
+        net.mark_source_side(src);
         for (int i = 0; i < m; ++i) {
-          const bool in = level[2 * i] >= 0, out = level[2 * i + 1] >= 0;
+          const bool in = net.reached(2 * i), out = net.reached(2 * i + 1);
           where[band[i]] = in && !out ? -2 : in ? -3 : -4;
         }
       }
