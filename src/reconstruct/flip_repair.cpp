@@ -100,7 +100,7 @@ FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const 
   res.before = tbb::parallel_reduce(
       tbb::blocked_range<Index>(0, nf, 8192), Index{0},
       [&](const tbb::blocked_range<Index>& r, Index n) {
-        for (Index f = r.begin(); f != r.end(); ++f) n += flip[f] = !pb.degenerate[f] && is_flipped(P, F, normals, f);
+        for (Index f = r.begin(); f != r.end(); ++f) n += flip[f] = is_flipped(P, F, normals, f);
         return n;
       },
       std::plus<>());
@@ -253,7 +253,7 @@ FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const 
       if (!face_seen[f]) next.push_back(f);
     for (const Index f : faces) {
       face_seen[f] = 0;
-      const bool now = !pb.degenerate[f] && face_normal(f).dot(normals.row(f).transpose()) < 0.0;
+      const bool now = face_normal(f).dot(normals.row(f).transpose()) < 0.0;
       count += static_cast<Index>(now) - static_cast<Index>(flip[f]);
       flip[f] = now;
       if (now) next.push_back(f);

@@ -97,6 +97,24 @@ TEST(FlipRepair, NeverMoreFlipsThanTheMinimiser) {
   }
 }
 
+TEST(FlipRepair, CountsAsTheReportDoesWithDegenerateFaces) {
+  // Degenerate faces in the fold (a vertex moved onto its neighbour's position): they are counted
+  // like every face, so before / after are count_flipped_faces of the two results.
+  for (const double turn : {110.0, 150.0}) {
+    Fold fold(turn);
+    const Index mid = fold.mesh.num_vertices() / 2;
+    fold.mesh.V.row(mid) = fold.mesh.V.row(mid + 1);
+    fold.mesh.V.row(mid + 25) = fold.mesh.V.row(mid + 26);
+    const RowMatrixX3d plain = PoissonReconstructor(fold.mesh, with_repair(false)).solve(fold.normals);
+    FlipRepairInfo info;
+    const RowMatrixX3d X = PoissonReconstructor(fold.mesh, with_repair(true)).solve(fold.normals, &info);
+    ASSERT_TRUE(X.allFinite());
+    EXPECT_EQ(info.before, count_flipped_faces({plain, fold.mesh.F}, fold.normals));
+    EXPECT_EQ(info.after, count_flipped_faces({X, fold.mesh.F}, fold.normals));
+    EXPECT_LE(info.after, info.before);
+  }
+}
+
 TEST(FlipRepair, LeavesMoreThanItsLimitAlone) {
   // Every target reversed: every face comes out flipped, far above the limit.
   const TriMesh m = icosphere(3);
