@@ -55,6 +55,8 @@ for key in ("factorize_s", "solve_s", "write_s", "total_s"):
     assert key in r["timings"], f"report lacks timings.{key}"
 assert r["lambda"] == 0 and r["flipped_faces"] == 0, r
 assert r["faces"] == 3674, r["faces"]
+fr = r["flip_repair"]  # own normals: nothing flipped, nothing to repair
+assert fr["enabled"] and fr["flipped_before"] == 0 and fr["rounds"] == 0 and fr["limit"] >= 64, fr
 EOF
 
 # 2. The default (λ = 0.5) and the Sun update run, write meshes and count no flips for own normals.
