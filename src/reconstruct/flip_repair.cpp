@@ -77,6 +77,207 @@ Matrix3d unfold(const Vector3d& a, const Vector3d& b, const Vector3d& qi, const 
   return to * from.transpose();
 }
 
+/// The state of one repair: the flip state of every face, the heavy faces and their goals, and
+/// the positions the patch solves moved (everything else is where the global solve put it).
+class Repair {
+ public:
+  Repair(const FlipRepairProblem& pb, const Eigen::Ref<const RowMatrixX3d>& normals, const RowMatrixX3d& P,
+         std::vector<char> flip, Index count)
+      : pb_(pb), V_(pb.ref.V), F_(pb.ref.F), normals_(normals), P_(P), vf_(pb.vertex_faces()), flip_(std::move(flip)),
+        count_(count), heavy_(flip_.size(), 0), face_seen_(flip_.size(), 0),
+        local_(static_cast<size_t>(V_.rows()), -1) {
+    for (Index f = 0; f < static_cast<Index>(flip_.size()); ++f)
+      if (flip_[f]) flipped_.push_back(f);
+  }
+
+  /// One round: the flipped faces join the heavy set, the patch is `rings` rings around it, and
+  /// Eq. 2 is solved there with the heavy faces' E_Poisson weighted by `weight`. False if the
+  /// patch solve failed (the state is then unchanged).
+  bool run(int rings, double weight) {
+    add_heavy();
+    grow_patch(rings);
+    const bool solved = solve_patch(weight);
+    for (const Index v : free_) local_[v] = -1;
+    if (solved) update_flips();
+    for (const Index f : faces_) face_seen_[f] = 0;
+    return solved;
+  }
+  bool done() const { return flipped_.empty(); }
+  Index count() const { return count_; }
+  Index patch_size() const { return static_cast<Index>(free_.size()); }
+  const std::unordered_map<Index, Vector3d>& moved() const { return moved_; }
+
+ private:
+  Vector3d pos(Index v) const {
+    const auto it = moved_.find(v);
+    return it != moved_.end() ? it->second : point(P_, v);
+  }
+  Vector3d face_normal(Index f) const {
+    const Vector3d a = pos(F_(f, 0));
+    return (pos(F_(f, 1)) - a).cross(pos(F_(f, 2)) - a);
+  }
+  const Matrix3d& target_of(Index f) {
+    auto [it, inserted] = target_.try_emplace(f);
+    if (inserted) it->second = pb_.target(f);
+    return it->second;
+  }
+
+  // Each flipped face's goal: halfway between its target and its neighbours' current normals. The
+  // target itself is no goal: these faces' targets turn 90-130° from their neighbours' (the filter
+  // does not agree with itself across a thin part), and holding a face to it folds the neighbours.
+  void add_heavy() {
+    for (const Index f : flipped_) {
+      if (!heavy_[f]) heavy_faces_.push_back(f);
+      heavy_[f] = 1;
+      Vector3d nb = Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) {
+        const Index g = face_across(vf_, F_, f, F_(f, (k + 1) % 3), F_(f, (k + 2) % 3));
+        if (g >= 0) nb += face_normal(g).normalized();
+      }
+      const Vector3d t = normals_.row(f).transpose().normalized();
+      Vector3d g = nb.norm() > 0 ? Vector3d(t + nb.normalized()) : t;
+      if (g.dot(t) <= 0 || g.norm() < 1e-6) g = t;
+      goal_[f] = g.normalized();
+    }
+  }
+
+  // The patch: the vertices within `rings` rings of the heavy faces, except those held by the
+  // caller (local_ numbers them), and every face with a free corner (the only ones that can change).
+  void grow_patch(int rings) {
+    free_.clear();
+    faces_.clear();
+    auto add_free = [&](Index v) {
+      if (local_[v] < 0 && pb_.movable(v)) {
+        local_[v] = static_cast<std::int32_t>(free_.size());
+        free_.push_back(v);
+      }
+    };
+    for (const Index f : heavy_faces_)
+      for (int k = 0; k < 3; ++k) add_free(F_(f, k));
+    for (int ring = 0, begin = 0; ring < rings; ++ring) {
+      const int end = static_cast<int>(free_.size());
+      for (int i = begin; i < end; ++i)
+        vf_.each(free_[static_cast<size_t>(i)], [&](Index g) {
+          for (int k = 0; k < 3; ++k) add_free(F_(g, k));
+        });
+      begin = end;
+    }
+    for (const Index v : free_)
+      vf_.each(v, [&](Index g) {
+        if (!face_seen_[g]) face_seen_[g] = 1, faces_.push_back(g);
+      });
+  }
+
+  // Eq. 2's terms that involve a free vertex, the rest of the mesh held; solved for the patch.
+  bool solve_patch(double weight) {
+    const Index n = static_cast<Index>(free_.size());
+    std::vector<Eigen::Triplet<double>> H;
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, 3);
+    // Adds c · (Σ_s x_{v_s} d_s − τ)² per coordinate: the columns d_s belong to vertices v_s.
+    auto add_term = [&](double c, const Index* verts, const Vector3d* d, int m, const Matrix3d& tau) {
+      for (int s = 0; s < m; ++s) {
+        const std::int32_t ls = local_[verts[s]];
+        if (ls < 0) continue;
+        B.row(ls) += c * (d[s].transpose() * tau);
+        for (int t = 0; t < m; ++t) {
+          const double h = c * d[s].dot(d[t]);
+          const std::int32_t lt = local_[verts[t]];
+          if (lt >= 0) H.emplace_back(ls, lt, h);
+          else B.row(ls) -= h * pos(verts[t]).transpose();
+        }
+      }
+    };
+    for (const Index f : faces_) {
+      const Index vi[3] = {F_(f, 0), F_(f, 1), F_(f, 2)};
+      FaceGeometry gi;
+      if (!face_geometry(V_, F_, f, gi)) {  // degenerate: the springs keeping its edge vectors
+        for (int k = 0; k < 3; ++k) {
+          const Index uv[2] = {vi[k], vi[(k + 1) % 3]};
+          if (uv[0] == uv[1]) continue;
+          const Vector3d d[2] = {Vector3d::UnitX(), -Vector3d::UnitX()};
+          Matrix3d tau = Matrix3d::Zero();
+          tau.row(0) = (V_.row(uv[0]) - V_.row(uv[1]));
+          add_term(pb_.spring_weight, uv, d, 2, tau);
+        }
+        continue;
+      }
+      // E_Poisson: w_f Σ_k |J_f row k − J*_f row k|², τ's column k = J*_f row k.
+      const double w = gi.area * pb_.poisson_scale * (heavy_[f] ? weight : 1.0);
+      add_term(w, vi, gi.grad, 3,
+               heavy_[f] ? Matrix3d(pb_.toward(f, goal_.at(f)).transpose()) : Matrix3d(target_of(f).transpose()));
+      if (pb_.smooth_scale == 0.0) continue;
+      for (int k = 0; k < 3; ++k) {  // E_smooth across the edge opposite corner k, once per edge
+        const Index a = vi[(k + 1) % 3], b = vi[(k + 2) % 3];
+        const Index g = face_across(vf_, F_, f, a, b);
+        if (g < 0 || pb_.degenerate[g] || (face_seen_[g] && g < f)) continue;
+        FaceGeometry gj;
+        face_geometry(V_, F_, g, gj);
+        int kq = 0;
+        while (F_(g, kq) == a || F_(g, kq) == b) ++kq;
+        const Index q = F_(g, kq);
+        const Matrix3d R = unfold(point(V_, a), point(V_, b), point(V_, vi[k]), point(V_, q));
+        // D's columns over (a, b, q_i, q_j): ∇φ^i − R ∇φ^j.
+        const Index verts[4] = {a, b, vi[k], q};
+        Vector3d d[4] = {gi.grad[(k + 1) % 3], gi.grad[(k + 2) % 3], gi.grad[k], Vector3d::Zero()};
+        for (int c = 0; c < 3; ++c) {
+          const Index v = F_(g, c);
+          d[v == a ? 0 : v == b ? 1 : 3] -= R * gj.grad[c];
+        }
+        const Matrix3d tau = pb_.residual ? Matrix3d(target_of(f).transpose() - R * target_of(g).transpose())
+                                          : Matrix3d::Zero();
+        add_term(pb_.smooth_scale * (V_.row(a) - V_.row(b)).norm(), verts, d, 4, tau);
+      }
+    }
+    // A patch that holds a whole component has nothing fixing its translation: a tiny pull to
+    // where it is keeps the system definite without moving it measurably.
+    Eigen::SparseMatrix<double> A(n, n);
+    A.setFromTriplets(H.begin(), H.end());
+    const double eps = 1e-10 * std::max(1e-300, A.diagonal().cwiseAbs().maxCoeff());
+    for (Index i = 0; i < n; ++i) {
+      A.coeffRef(i, i) += eps;
+      B.row(i) += eps * pos(free_[static_cast<size_t>(i)]).transpose();
+    }
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+    if (ldlt.info() != Eigen::Success) return false;
+    const Eigen::MatrixXd Y = ldlt.solve(B);
+    if (!Y.allFinite()) return false;
+    for (Index i = 0; i < n; ++i) moved_[free_[static_cast<size_t>(i)]] = Y.row(i).transpose();
+    return true;
+  }
+
+  // The new flip state of the patch's faces; the next round's list keeps the old flipped faces
+  // that still are, and adds the patch's new ones.
+  void update_flips() {
+    std::vector<Index> next;
+    for (const Index f : flipped_)
+      if (!face_seen_[f]) next.push_back(f);
+    for (const Index f : faces_) {
+      const bool now = face_normal(f).dot(normals_.row(f).transpose()) < 0.0;
+      count_ += static_cast<Index>(now) - static_cast<Index>(flip_[f]);
+      flip_[f] = now;
+      if (now) next.push_back(f);
+    }
+    flipped_.swap(next);
+  }
+
+  const FlipRepairProblem& pb_;
+  const RowMatrixX3d& V_;
+  const RowMatrixX3i& F_;
+  const Eigen::Ref<const RowMatrixX3d>& normals_;
+  const RowMatrixX3d& P_;
+  const VertexFaces& vf_;
+  std::vector<char> flip_;  // per face: flipped now
+  Index count_;
+  std::vector<Index> flipped_;
+  std::vector<char> heavy_, face_seen_;
+  std::vector<Index> heavy_faces_, free_, faces_;
+  std::vector<std::int32_t> local_;  // vertex → index in free_, or -1
+  // Per face or vertex of the patches only (a few thousand at most): keyed, not #F-sized.
+  std::unordered_map<Index, Matrix3d> target_;
+  std::unordered_map<Index, Vector3d> goal_;   // of the heavy faces
+  std::unordered_map<Index, Vector3d> moved_;  // current positions of the patch vertices
+};
+
 }  // namespace
 
 VertexFaces::VertexFaces(const RowMatrixX3i& F, Index nv) : start(static_cast<size_t>(nv) + 1, 0) {
@@ -90,12 +291,11 @@ VertexFaces::VertexFaces(const RowMatrixX3i& F, Index nv) : start(static_cast<si
 
 FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const RowMatrixX3d>& normals,
                             RowMatrixX3d& P) {
-  const RowMatrixX3d& V = pb.ref.V;
   const RowMatrixX3i& F = pb.ref.F;
-  const Index nv = V.rows(), nf = F.rows();
+  const Index nf = F.rows();
   FlipRepairInfo res;
   res.limit = std::max<Index>(kMinLimit, nf / kLimitFraction);
-  // Flip state per face: one parallel count, then the list only if there is one.
+  // Flip state per face: one parallel pass (mostly there are none).
   std::vector<char> flip(static_cast<size_t>(nf), 0);
   res.before = tbb::parallel_reduce(
       tbb::blocked_range<Index>(0, nf, 8192), Index{0},
@@ -106,164 +306,18 @@ FlipRepairInfo repair_flips(const FlipRepairProblem& pb, const Eigen::Ref<const 
       std::plus<>());
   res.after = res.before;
   if (res.before == 0 || res.before > res.limit) return res;
-  std::vector<Index> flipped;
-  for (Index f = 0; f < nf; ++f)
-    if (flip[f]) flipped.push_back(f);
 
-  const VertexFaces& vf = pb.vertex_faces();
-  // Everything else is per face or vertex of the patches (a few thousand at most): keyed.
-  std::unordered_map<Index, Matrix3d> target;
-  std::unordered_map<Index, Vector3d> goal;   // of the heavy faces
-  std::unordered_map<Index, Vector3d> moved;  // current positions of the patch vertices
-  std::unordered_map<Index, Vector3d> best;   // `moved` of the result with the fewest flips
-  auto target_of = [&](Index f) -> const Matrix3d& {
-    auto [it, inserted] = target.try_emplace(f);
-    if (inserted) it->second = pb.target(f);
-    return it->second;
-  };
-  auto pos = [&](Index v) -> Vector3d {
-    const auto it = moved.find(v);
-    return it != moved.end() ? it->second : point(P, v);
-  };
-  auto face_normal = [&](Index f) { return Vector3d((pos(F(f, 1)) - pos(F(f, 0))).cross(pos(F(f, 2)) - pos(F(f, 0)))); };
-  std::vector<char> heavy(static_cast<size_t>(nf), 0), face_seen(static_cast<size_t>(nf), 0);
-  std::vector<Index> heavy_faces;
-  std::vector<std::int32_t> local(static_cast<size_t>(nv), -1);
-  Index count = res.before;
+  Repair repair(pb, normals, P, std::move(flip), res.before);
+  std::unordered_map<Index, Vector3d> best;  // the patch positions of the result with the fewest flips
   double weight = 1.0;
-  for (int round = 0; round < kMaxRounds && !flipped.empty(); ++round) {
+  for (int round = 0; round < kMaxRounds && !repair.done(); ++round) {
     weight *= kWeightGrowth;
-    for (const Index f : flipped) {
-      if (!heavy[f]) heavy_faces.push_back(f);
-      heavy[f] = 1;
-      // Its goal: halfway between its target and its neighbours' current normals. The target itself
-      // is no goal: these faces' targets turn 90-130° from their neighbours' (the filter does not
-      // agree with itself across a thin part), and holding a face to it folds the neighbours.
-      Vector3d nb = Vector3d::Zero();
-      for (int k = 0; k < 3; ++k) {
-        const Index g = face_across(vf, F, f, F(f, (k + 1) % 3), F(f, (k + 2) % 3));
-        if (g >= 0) nb += face_normal(g).normalized();
-      }
-      const Vector3d t = normals.row(f).transpose().normalized();
-      Vector3d g = nb.norm() > 0 ? Vector3d(t + nb.normalized()) : t;
-      if (g.dot(t) <= 0 || g.norm() < 1e-6) g = t;
-      goal[f] = g.normalized();
-    }
-    // The patch: vertices within `rings` rings of the heavy faces, except those held by the caller.
-    std::vector<Index> free_v;
-    auto add_free = [&](Index v) {
-      if (local[v] < 0 && pb.movable(v)) {
-        local[v] = static_cast<std::int32_t>(free_v.size());
-        free_v.push_back(v);
-      }
-    };
-    for (const Index f : heavy_faces)
-      for (int k = 0; k < 3; ++k) add_free(F(f, k));
-    const int rings = 1 + round / 2;
-    for (int ring = 0, begin = 0; ring < rings; ++ring) {
-      const int end = static_cast<int>(free_v.size());
-      for (int i = begin; i < end; ++i)
-        vf.each(free_v[static_cast<size_t>(i)], [&](Index g) {
-          for (int k = 0; k < 3; ++k) add_free(F(g, k));
-        });
-      begin = end;
-    }
-    std::vector<Index> faces;  // every face with a free corner: the only ones that can change
-    for (const Index v : free_v)
-      vf.each(v, [&](Index g) {
-        if (!face_seen[g]) face_seen[g] = 1, faces.push_back(g);
-      });
-
-    const Index n = static_cast<Index>(free_v.size());
-    std::vector<Eigen::Triplet<double>> H;
-    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, 3);
-    // Adds c · (Σ_s x_{v_s} d_s − τ)² per coordinate: the columns d_s belong to vertices v_s.
-    auto add_term = [&](double c, const Index* verts, const Vector3d* d, int m, const Matrix3d& tau) {
-      for (int s = 0; s < m; ++s) {
-        const std::int32_t ls = local[verts[s]];
-        if (ls < 0) continue;
-        B.row(ls) += c * (d[s].transpose() * tau);
-        for (int t = 0; t < m; ++t) {
-          const double h = c * d[s].dot(d[t]);
-          const std::int32_t lt = local[verts[t]];
-          if (lt >= 0) H.emplace_back(ls, lt, h);
-          else B.row(ls) -= h * pos(verts[t]).transpose();
-        }
-      }
-    };
-    for (const Index f : faces) {
-      const Index vi[3] = {F(f, 0), F(f, 1), F(f, 2)};
-      FaceGeometry gi;
-      if (!face_geometry(V, F, f, gi)) {  // degenerate: the springs keeping its edge vectors
-        for (int k = 0; k < 3; ++k) {
-          const Index uv[2] = {vi[k], vi[(k + 1) % 3]};
-          if (uv[0] == uv[1]) continue;
-          const Vector3d d[2] = {Vector3d::UnitX(), -Vector3d::UnitX()};
-          Matrix3d tau = Matrix3d::Zero();
-          tau.row(0) = (V.row(uv[0]) - V.row(uv[1]));
-          add_term(pb.spring_weight, uv, d, 2, tau);
-        }
-        continue;
-      }
-      // E_Poisson: w_f Σ_k |J_f row k − J*_f row k|², τ's column k = J*_f row k.
-      const double w = gi.area * pb.poisson_scale * (heavy[f] ? weight : 1.0);
-      add_term(w, vi, gi.grad, 3, heavy[f] ? Matrix3d(pb.toward(f, goal.at(f)).transpose()) : Matrix3d(target_of(f).transpose()));
-      if (pb.smooth_scale == 0.0) continue;
-      for (int k = 0; k < 3; ++k) {  // E_smooth across the edge opposite corner k, once per edge
-        const Index a = vi[(k + 1) % 3], b = vi[(k + 2) % 3];
-        const Index g = face_across(vf, F, f, a, b);
-        if (g < 0 || pb.degenerate[g] || (face_seen[g] && g < f)) continue;
-        FaceGeometry gj;
-        face_geometry(V, F, g, gj);
-        int kq = 0;
-        while (F(g, kq) == a || F(g, kq) == b) ++kq;
-        const Index q = F(g, kq);
-        const Matrix3d R = unfold(point(V, a), point(V, b), point(V, vi[k]), point(V, q));
-        // D's columns over (a, b, q_i, q_j): ∇φ^i − R ∇φ^j.
-        const Index verts[4] = {a, b, vi[k], q};
-        Vector3d d[4] = {gi.grad[(k + 1) % 3], gi.grad[(k + 2) % 3], gi.grad[k], Vector3d::Zero()};
-        for (int c = 0; c < 3; ++c) {
-          const Index v = F(g, c);
-          d[v == a ? 0 : v == b ? 1 : 3] -= R * gj.grad[c];
-        }
-        const Matrix3d tau = pb.residual ? Matrix3d(target_of(f).transpose() - R * target_of(g).transpose())
-                                         : Matrix3d::Zero();
-        add_term(pb.smooth_scale * (V.row(a) - V.row(b)).norm(), verts, d, 4, tau);
-      }
-    }
-    // A patch that holds a whole component has nothing fixing its translation: a tiny pull to
-    // where it is keeps the system definite without moving it measurably.
-    Eigen::SparseMatrix<double> A(n, n);
-    A.setFromTriplets(H.begin(), H.end());
-    const double eps = 1e-10 * std::max(1e-300, A.diagonal().cwiseAbs().maxCoeff());
-    for (Index i = 0; i < n; ++i) {
-      A.coeffRef(i, i) += eps;
-      B.row(i) += eps * pos(free_v[static_cast<size_t>(i)]).transpose();
-    }
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
-    if (ldlt.info() != Eigen::Success) break;
-    const Eigen::MatrixXd Y = ldlt.solve(B);
-    if (!Y.allFinite()) break;
-    for (Index i = 0; i < n; ++i) moved[free_v[static_cast<size_t>(i)]] = Y.row(i).transpose();
-    for (const Index v : free_v) local[v] = -1;
-    // The new flip state of the patch's faces; the list for the next round keeps the old flipped
-    // faces that still are, and adds the patch's new ones.
-    std::vector<Index> next;
-    for (const Index f : flipped)
-      if (!face_seen[f]) next.push_back(f);
-    for (const Index f : faces) {
-      face_seen[f] = 0;
-      const bool now = face_normal(f).dot(normals.row(f).transpose()) < 0.0;
-      count += static_cast<Index>(now) - static_cast<Index>(flip[f]);
-      flip[f] = now;
-      if (now) next.push_back(f);
-    }
-    flipped.swap(next);
+    if (!repair.run(1 + round / 2, weight)) break;
     res.rounds = round + 1;
-    res.moved_vertices = std::max(res.moved_vertices, n);
-    if (count < res.after) {
-      res.after = count;
-      best = moved;
+    res.moved_vertices = std::max(res.moved_vertices, repair.patch_size());
+    if (repair.count() < res.after) {
+      res.after = repair.count();
+      best = repair.moved();
     }
   }
   for (const auto& [v, x] : best) P.row(v) = x.transpose();
