@@ -75,6 +75,14 @@ inline Eigen::Matrix3d minimal_rotation(const Eigen::Vector3d& n, const Eigen::V
   return Eigen::Matrix3d::Identity() + K + (K * K) / (1.0 + c);
 }
 
+/// The flip test: triangle (a, b, c)'s normal (b − a) × (c − a) points against n (3 doubles each).
+/// count_flipped_faces and the flip repair share it, so their counts agree to the last bit.
+inline bool opposes(const double* a, const double* b, const double* c, const double* n) {
+  const double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
+  const double v0 = c[0] - a[0], v1 = c[1] - a[1], v2 = c[2] - a[2];
+  return (u1 * v2 - u2 * v1) * n[0] + (u2 * v0 - u0 * v2) * n[1] + (u0 * v1 - u1 * v0) * n[2] < 0.0;
+}
+
 /// vertex → incident faces (a face once per corner), CSR; built once per reconstructor when the
 /// flip repair first needs it.
 struct VertexFaces {

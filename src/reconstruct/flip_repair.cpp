@@ -39,15 +39,9 @@ constexpr double kWeightGrowth = 3.0;  // a flipped face's E_Poisson weight: 3, 
 
 Vector3d point(const RowMatrixX3d& V, Index v) { return V.row(v).transpose(); }
 
-/// (b − a) × (c − a) · n < 0, on raw rows: this runs over every face after every solve.
+/// Face f of P against its target normal, on raw rows: this runs over every face after every solve.
 bool is_flipped(const RowMatrixX3d& P, const RowMatrixX3i& F, const Eigen::Ref<const RowMatrixX3d>& normals, Index f) {
-  const double* a = P.data() + 3 * static_cast<std::ptrdiff_t>(F(f, 0));
-  const double* b = P.data() + 3 * static_cast<std::ptrdiff_t>(F(f, 1));
-  const double* c = P.data() + 3 * static_cast<std::ptrdiff_t>(F(f, 2));
-  const double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
-  const double v0 = c[0] - a[0], v1 = c[1] - a[1], v2 = c[2] - a[2];
-  return (u1 * v2 - u2 * v1) * normals(f, 0) + (u2 * v0 - u0 * v2) * normals(f, 1) + (u0 * v1 - u1 * v0) * normals(f, 2) <
-         0.0;
+  return opposes(P.row(F(f, 0)).data(), P.row(F(f, 1)).data(), P.row(F(f, 2)).data(), normals.row(f).data());
 }
 
 /// The one other face on edge (a, b) of face f if the edge is manifold, else -1.
@@ -252,7 +246,8 @@ class Repair {
     for (const Index f : flipped_)
       if (!face_seen_[f]) next.push_back(f);
     for (const Index f : faces_) {
-      const bool now = face_normal(f).dot(normals_.row(f).transpose()) < 0.0;
+      const Vector3d a = pos(F_(f, 0)), b = pos(F_(f, 1)), c = pos(F_(f, 2));
+      const bool now = opposes(a.data(), b.data(), c.data(), normals_.row(f).data());
       count_ += static_cast<Index>(now) - static_cast<Index>(flip_[f]);
       flip_[f] = now;
       if (now) next.push_back(f);

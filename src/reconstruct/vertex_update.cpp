@@ -3,6 +3,7 @@
 #include <optional>
 #include <string>
 
+#include "reconstruct/detail.h"
 #include "rgnf/errors.h"
 #include "rgnf/mesh/geometry.h"
 
@@ -84,8 +85,9 @@ std::vector<Index> flipped_faces(const TriMesh& mesh, const RowMatrixX3d& target
   check_targets(mesh, target_normals, "flipped_faces");
   std::vector<Index> out;
   for (Index f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::RowVector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
-    if ((b - a).cross(c - a).dot(target_normals.row(f)) < 0.0) out.push_back(f);
+    if (detail::opposes(mesh.V.row(mesh.F(f, 0)).data(), mesh.V.row(mesh.F(f, 1)).data(),
+                        mesh.V.row(mesh.F(f, 2)).data(), target_normals.row(f).data()))
+      out.push_back(f);
   }
   return out;
 }
