@@ -111,23 +111,13 @@ class SingleThreadedKernels {
     std::lock_guard<std::mutex> lock(mutex());
     if (depth()++ > 0) return;
     if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr) {
-      auto get = reinterpret_cast<GetFn>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-      auto set = reinterpret_cast<SetFn>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-      if (get != nullptr && set != nullptr && (blas_saved_ = get()) > 1) {
-        blas_set_ = set;
-        set(1);
-      }
+      blas_.lower(RTLD_DEFAULT, "openblas_get_num_threads", "openblas_set_num_threads", 1);
     }
     if (std::getenv("OMP_THREAD_LIMIT") == nullptr) {
       // libgomp comes with CHOLMOD, maybe loaded with local scope (a Python extension): look it up.
       void* gomp = ::dlopen("libgomp.so.1", RTLD_LAZY | RTLD_NOLOAD);
       if (gomp != nullptr) {
-        auto get = reinterpret_cast<GetFn>(::dlsym(gomp, "omp_get_max_active_levels"));
-        auto set = reinterpret_cast<SetFn>(::dlsym(gomp, "omp_set_max_active_levels"));
-        if (get != nullptr && set != nullptr && (omp_saved_ = get()) > 0) {
-          omp_set_ = set;
-          set(0);
-        }
+        omp_.lower(gomp, "omp_get_max_active_levels", "omp_set_max_active_levels", 0);
         ::dlclose(gomp);  // only drops the reference NOLOAD took; the library stays
       }
     }
@@ -135,15 +125,30 @@ class SingleThreadedKernels {
   ~SingleThreadedKernels() {
     std::lock_guard<std::mutex> lock(mutex());
     --depth();
-    if (blas_set_ != nullptr) blas_set_(blas_saved_);
-    if (omp_set_ != nullptr) omp_set_(omp_saved_);
+    blas_.restore();
+    omp_.restore();
   }
   SingleThreadedKernels(const SingleThreadedKernels&) = delete;
   SingleThreadedKernels& operator=(const SingleThreadedKernels&) = delete;
 
  private:
-  using GetFn = int (*)();
-  using SetFn = void (*)(int);
+  /// A process-wide count behind a library's get/set pair: lowered to a value, then restored.
+  struct Setting {
+    using GetFn = int (*)();
+    using SetFn = void (*)(int);
+    SetFn set = nullptr;  // non-null once lowered
+    int saved = 0;
+    void lower(void* lib, const char* get_name, const char* set_name, int value) {
+      auto get = reinterpret_cast<GetFn>(::dlsym(lib, get_name));
+      auto put = reinterpret_cast<SetFn>(::dlsym(lib, set_name));
+      if (get == nullptr || put == nullptr || (saved = get()) <= value) return;
+      set = put;
+      set(value);
+    }
+    void restore() const {
+      if (set != nullptr) set(saved);
+    }
+  };
   static std::mutex& mutex() {
     static std::mutex m;
     return m;
@@ -152,8 +157,7 @@ class SingleThreadedKernels {
     static int d = 0;
     return d;
   }
-  SetFn blas_set_ = nullptr, omp_set_ = nullptr;
-  int blas_saved_ = 0, omp_saved_ = 0;
+  Setting blas_, omp_;
 };
 
 }  // namespace
