@@ -67,6 +67,13 @@ struct CaseSpec {
   std::string base;   // shared mesh for needs_base_mesh cases
 };
 
+/// Mean angle (degrees) between the face normals of positions V on the case's faces and the
+/// ground truth's face normals Ngt (the cases share connectivity): compare_meshes' normal error
+/// without the distance queries.
+double normal_error_deg(const RowMatrixX3d& V, const SynthResult& c, const RowMatrixX3d& Ngt) {
+  return angles_deg(face_normals(TriMesh{V, c.input.F}), Ngt).mean();
+}
+
 SynthResult make_case(const CaseSpec& spec) {
   std::optional<TriMesh> base;
   if (synth_case(spec.synth).needs_base_mesh) base = read_mesh(spec.base);
@@ -217,7 +224,7 @@ int sweep(const std::vector<CaseSpec>& specs) {
       fp.sigma_r = r;
       fp.iterations = iterations;
       const RowMatrixX3d V = recon.solve(rolling_guidance_filter(c.input, fp).normals);
-      return angles_deg(face_normals(TriMesh{V, c.input.F}), Ngt).mean();
+      return normal_error_deg(V, c, Ngt);
     };
     std::printf("%s (seed 2): sigma_s in units of the case's edge length at the default resolution, 5 iterations\n",
                 spec.id.c_str());
@@ -264,7 +271,7 @@ int recon_study(const std::vector<CaseSpec>& specs) {
     const RowMatrixX3d N = rolling_guidance_filter(c.input, fp).normals;
     const RowMatrixX3d Ngt = face_normals(c.ground_truth);
     const double normals_only = angles_deg(N, Ngt).mean();
-    auto err = [&](const RowMatrixX3d& V) { return angles_deg(face_normals(TriMesh{V, c.input.F}), Ngt).mean(); };
+    auto err = [&](const RowMatrixX3d& V) { return normal_error_deg(V, c, Ngt); };
     std::vector<std::pair<std::string, ReconstructParams>> variants;
     for (const TargetMode target : {TargetMode::kProject, TargetMode::kRotate}) {
       for (const double lambda : {0.5, 0.1, 0.0}) {
@@ -325,7 +332,7 @@ int update_sweep(const std::vector<CaseSpec>& specs) {
         double best = std::numeric_limits<double>::infinity();
         size_t at = 0;
         for (size_t k = 0; k < normals.size(); ++k) {
-          const double e = angles_deg(face_normals(TriMesh{recon.solve(normals[k]), c.input.F}), Ngt).mean();
+          const double e = normal_error_deg(recon.solve(normals[k]), c, Ngt);
           if (e < best) best = e, at = k;
         }
         std::printf("%-18s %-7s lambda %.1f: best %.3f deg at %s (%zu settings)\n", spec.id.c_str(),
