@@ -936,15 +936,21 @@ RowMatrixX3d PoissonReconstructor::solve_gradients(const FaceGradients& G, const
   RowMatrixX3d P = s.solve_for(&G, nullptr, fixed_pos);
   if (s.params.flip_repair) {
     // The targets' normals: each reference triangle mapped by its J*_f (zero where degenerate).
-    RowMatrixX3d N = RowMatrixX3d::Zero(s.ref.num_faces(), 3);
-    for (Index f = 0; f < s.ref.num_faces(); ++f) {
-      if (s.degenerate[f]) continue;
-      const Eigen::Map<const RowJ> J(G.row(f).data());
-      const Vector3d p0 = s.ref.V.row(s.ref.F(f, 0)).transpose();
-      N.row(f) = (J * (s.ref.V.row(s.ref.F(f, 1)).transpose() - p0))
-                     .cross(J * (s.ref.V.row(s.ref.F(f, 2)).transpose() - p0))
-                     .transpose();
-    }
+    // Every solve pays this pass, so it runs in parallel like the right-hand side.
+    RowMatrixX3d N(s.ref.num_faces(), 3);
+    tbb::parallel_for(tbb::blocked_range<Index>(0, s.ref.num_faces(), kGrain), [&](const tbb::blocked_range<Index>& r) {
+      for (Index f = r.begin(); f != r.end(); ++f) {
+        if (s.degenerate[f]) {
+          N.row(f).setZero();
+          continue;
+        }
+        const Eigen::Map<const RowJ> J(G.row(f).data());
+        const Vector3d p0 = s.ref.V.row(s.ref.F(f, 0)).transpose();
+        N.row(f) = (J * (s.ref.V.row(s.ref.F(f, 1)).transpose() - p0))
+                       .cross(J * (s.ref.V.row(s.ref.F(f, 2)).transpose() - p0))
+                       .transpose();
+      }
+    });
     s.repair(P, N, [&](Index f) { return Matrix3d(Eigen::Map<const RowJ>(G.row(f).data())); }, repair);
   } else if (repair) {
     *repair = FlipRepairInfo{};
