@@ -22,3 +22,5 @@ find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 target_link_libraries(rgnf_core PRIVATE PNG::PNG PkgConfig::OSMESA)
+# The triangular solves' vector loops carry `omp simd` (a reduction the compiler may reorder); no OpenMP runtime.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/linalg/supernodal_solve.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)

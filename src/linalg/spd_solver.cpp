@@ -14,6 +14,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "detail/memory.h"
+#include "linalg/supernodal_solve.h"
 #include "rgnf/errors.h"
 
 #ifdef RGNF_WITH_CHOLMOD
@@ -274,6 +275,7 @@ struct SpdSolver::Impl {
   mutable cholmod_common common{};
   bool common_started = false;
   cholmod_factor* factor = nullptr;
+  std::unique_ptr<detail::SupernodalSolve> sweeps;  // the solves' plan for a supernodal LLᵀ factor
 
   void start_cholmod() {
     install_cholmod_allocator();
@@ -321,7 +323,26 @@ struct SpdSolver::Impl {
   }
 
   void free_factor() {
+    sweeps.reset();
     if (factor != nullptr) cholmod_free_factor(&factor, &common);
+  }
+
+  /// The plan for solving with the factor's structure (built once per analysis), or null where
+  /// the factor is not a supernodal LLᵀ of doubles with int indices (cholmod_solve does those).
+  void plan_sweeps() {
+    if (sweeps || factor == nullptr || !factor->is_super || !factor->is_ll || factor->xtype != CHOLMOD_REAL ||
+        factor->dtype != CHOLMOD_DOUBLE || factor->itype != CHOLMOD_INT || factor->x == nullptr) {
+      return;
+    }
+    detail::SupernodalLayout layout;
+    layout.n = static_cast<Index>(factor->n);
+    layout.nsuper = static_cast<Index>(factor->nsuper);
+    layout.super = static_cast<const int*>(factor->super);
+    layout.pi = static_cast<const int*>(factor->pi);
+    layout.px = static_cast<const int*>(factor->px);
+    layout.s_rows = static_cast<const int*>(factor->s);
+    layout.perm = static_cast<const int*>(factor->Perm);
+    sweeps = std::make_unique<detail::SupernodalSolve>(layout);
   }
 
   std::string cholmod_failure(const char* what) const {
@@ -419,6 +440,7 @@ SolverStatus SpdSolver::analyse_pattern(const SparseMatrixd& A, const std::vecto
       default: s.info.ordering = "other"; break;
     }
     s.info.supernodal = s.factor->is_super != 0;
+    s.info.solve_tasks = 0;  // planned with the first factorisation
     s.info.flops = s.common.fl;
 #endif
   }
@@ -474,6 +496,8 @@ SolverStatus SpdSolver::factorise(const SparseMatrixd& A) {
       return s.status;
     }
     s.info.nnz_factor = s.factor->is_super ? static_cast<double>(s.factor->xsize) : s.common.lnz;
+    s.plan_sweeps();
+    s.info.solve_tasks = s.sweeps ? s.sweeps->tasks() : 0;
 #endif
   }
   s.info.factorise_s = seconds_since(start);
@@ -500,6 +524,7 @@ Eigen::MatrixXd SpdSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& B) con
     return X;
   }
 #ifdef RGNF_WITH_CHOLMOD
+  if (s.sweeps) return s.sweeps->solve(static_cast<const double*>(s.factor->x), B);
   // A dense view of a column-major copy (B may be strided); CHOLMOD does not write to it.
   Eigen::MatrixXd Bc = B;
   cholmod_dense b{};

@@ -150,6 +150,61 @@ TEST(SpdSolver, CholmodAndEigenAgree) {
   EXPECT_TRUE(cholmod.info().supernodal);
 }
 
+/// Two grids' Laplacians and some isolated unknowns in one matrix: an elimination forest.
+SparseMatrixd two_grids_and_loners(int n, int loners) {
+  const SparseMatrixd G = grid_laplacian(n, 0.01, true);
+  const Index m = G.rows(), size = 2 * m + loners;
+  std::vector<Eigen::Triplet<double, int>> t;
+  for (int copy = 0; copy < 2; ++copy)
+    for (int c = 0; c < G.outerSize(); ++c)
+      for (SparseMatrixd::InnerIterator it(G, c); it; ++it)
+        t.emplace_back(static_cast<int>(it.row() + copy * m), static_cast<int>(it.col() + copy * m), it.value());
+  for (int k = 0; k < loners; ++k) t.emplace_back(static_cast<int>(2 * m + k), static_cast<int>(2 * m + k), 2.0 + k);
+  SparseMatrixd A(size, size);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  return A;
+}
+
+TEST(SpdSolver, SupernodalSolvesSplitTheTreeAndMatchEigen) {
+  if (!SpdSolver::cholmod_available()) GTEST_SKIP() << "built without CHOLMOD";
+  for (int n : {12, 160}) {  // one pass, and a tree split into concurrent tasks
+    const SparseMatrixd A = two_grids_and_loners(n, 7);
+    SpdSolver cholmod(SpdBackend::kCholmod, SpdOrdering::kMetis), eigen(SpdBackend::kEigen);
+    ASSERT_EQ(cholmod.compute(A), SolverStatus::kSuccess) << cholmod.message();
+    ASSERT_EQ(eigen.compute(A), SolverStatus::kSuccess);
+    ASSERT_TRUE(cholmod.info().supernodal);
+    if (n == 12) EXPECT_EQ(cholmod.info().solve_tasks, 0);
+    else EXPECT_GE(cholmod.info().solve_tasks, 2);
+    for (Index cols : {1, 2, 3, 4, 5, 9}) {  // sweeps take up to 4 columns at a time
+      const Eigen::MatrixXd B = random_rhs(A.rows(), cols, 40 + cols);
+      const Eigen::MatrixXd X = cholmod.solve(B), Xe = eigen.solve(B);
+      RGNF_EXPECT_MATRIX_NEAR(X, Xe, 1e-9 * Xe.cwiseAbs().maxCoeff());
+      // The residual, independent of either solver.
+      const SparseMatrixd full = A.selfadjointView<Eigen::Lower>();
+      EXPECT_LT((full * X - B).cwiseAbs().maxCoeff(), 1e-9) << "n " << n << ", " << cols << " columns";
+    }
+  }
+}
+
+TEST(SpdSolver, SupernodalSolvesDoNotDependOnTheThreadCount) {
+  if (!SpdSolver::cholmod_available()) GTEST_SKIP() << "built without CHOLMOD";
+  const SparseMatrixd A = two_grids_and_loners(160, 3);
+  SpdSolver solver(SpdBackend::kCholmod, SpdOrdering::kMetis);
+  ASSERT_EQ(solver.compute(A), SolverStatus::kSuccess);
+  ASSERT_GE(solver.info().solve_tasks, 2);
+  const Eigen::MatrixXd B = random_rhs(A.rows(), 3, 77);
+  const Eigen::MatrixXd X = solver.solve(B);
+  Eigen::MatrixXd X1;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    X1 = solver.solve(B);
+  }
+  EXPECT_TRUE((X.array() == X1.array()).all()) << "max difference " << (X - X1).cwiseAbs().maxCoeff();
+  // The same once more: solves reuse their workspace.
+  EXPECT_TRUE((solver.solve(B).array() == X.array()).all());
+}
+
 TEST(SpdSolver, AutoPicksCholmodWhenBuiltIn) {
   SpdSolver solver;
   EXPECT_EQ(solver.info().backend, SpdSolver::cholmod_available() ? SpdBackend::kCholmod : SpdBackend::kEigen);

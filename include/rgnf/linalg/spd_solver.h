@@ -111,6 +111,10 @@ struct SpdSolverInfo {
   double flops = 0.0;         ///< factorisation flop count from the analysis (0 when unknown)
   std::string ordering;       ///< ordering that was used: "amd", "metis", "natural", ...
   bool supernodal = false;
+  /// Tasks the triangular solves split the elimination tree into (run concurrently; the split
+  /// depends only on the factor's structure, so results do not depend on the thread count); 0
+  /// when one pass does it (a small factor, or CHOLMOD's own solve for a simplicial factor).
+  int solve_tasks = 0;
   double analyse_s = 0.0;     ///< seconds in the last analyse_pattern
   double factorise_s = 0.0;   ///< seconds in the last factorise
 };
