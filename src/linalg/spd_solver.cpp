@@ -496,6 +496,7 @@ SolverStatus SpdSolver::factorise(const SparseMatrixd& A) {
       return s.status;
     }
     s.info.nnz_factor = s.factor->is_super ? static_cast<double>(s.factor->xsize) : s.common.lnz;
+    if (!s.factor->is_super) s.sweeps.reset();  // CHOLMOD may change a factor's kind
     s.plan_sweeps();
     s.info.solve_tasks = s.sweeps ? s.sweeps->tasks() : 0;
 #endif

@@ -142,43 +142,59 @@ struct Sweeps {
   }
 };
 
+/// The supernodal elimination tree: a supernode's parent holds its first off-diagonal row.
+struct SupernodeTree {
+  std::vector<int> parent;   // -1 for a root
+  std::vector<int> first;    // lowest supernode in the subtree
+  std::vector<double> work;  // factor entries in the subtree
+  double total = 0.0;
+  Index max_offdiag = 0;     // most off-diagonal rows of a supernode
+  bool postordered = true;   // every subtree is the range [first, root]
+};
+
+SupernodeTree supernode_tree(const SupernodalLayout& layout) {
+  const int nsuper = static_cast<int>(layout.nsuper);
+  std::vector<int> of_column(static_cast<size_t>(layout.n));
+  for (int s = 0; s < nsuper; ++s)
+    for (int k = layout.super[s]; k < layout.super[s + 1]; ++k) of_column[k] = s;
+  SupernodeTree t;
+  t.parent.assign(static_cast<size_t>(nsuper), -1);
+  t.first.resize(static_cast<size_t>(nsuper));
+  t.work.assign(static_cast<size_t>(nsuper), 0.0);
+  std::vector<int> count(static_cast<size_t>(nsuper), 1);  // supernodes in the subtree
+  for (int s = 0; s < nsuper; ++s) {
+    const int nscol = layout.super[s + 1] - layout.super[s], nsrow = layout.pi[s + 1] - layout.pi[s];
+    t.first[s] = s;
+    t.max_offdiag = std::max<Index>(t.max_offdiag, nsrow - nscol);
+    t.work[s] = static_cast<double>(nscol) * nsrow;
+    t.total += t.work[s];
+    if (nsrow > nscol) t.parent[s] = of_column[layout.s_rows[layout.pi[s] + nscol]];
+  }
+  for (int s = 0; s < nsuper && t.postordered; ++s) {
+    const int p = t.parent[s];
+    if (p < 0) continue;
+    t.postordered = p > s;  // children first: the sums below are then complete when read
+    t.work[p] += t.work[s];
+    t.first[p] = std::min(t.first[p], t.first[s]);
+    count[p] += count[s];
+  }
+  for (int s = 0; s < nsuper && t.postordered; ++s) t.postordered = count[s] == s - t.first[s] + 1;
+  return t;
+}
+
 }  // namespace
 
 SupernodalSolve::SupernodalSolve(const SupernodalLayout& layout) : layout_(layout) {
   const Index n = layout.n;
   const int nsuper = static_cast<int>(layout.nsuper);
-  std::vector<int> of_column(static_cast<size_t>(n));
-  for (int s = 0; s < nsuper; ++s)
-    for (int k = layout.super[s]; k < layout.super[s + 1]; ++k) of_column[k] = s;
-  // The supernodal elimination tree: a supernode's parent holds its first off-diagonal row.
-  std::vector<int> parent(static_cast<size_t>(nsuper), -1);
-  std::vector<double> work(static_cast<size_t>(nsuper));  // factor entries in the subtree
-  std::vector<int> first(static_cast<size_t>(nsuper));    // lowest supernode in the subtree
-  std::vector<int> count(static_cast<size_t>(nsuper), 1);  // supernodes in the subtree
-  double total = 0.0;
-  for (int s = 0; s < nsuper; ++s) first[s] = s;
-  for (int s = 0; s < nsuper; ++s) {
-    const int nscol = layout.super[s + 1] - layout.super[s], nsrow = layout.pi[s + 1] - layout.pi[s];
-    max_offdiag_ = std::max<Index>(max_offdiag_, nsrow - nscol);
-    work[s] += static_cast<double>(nscol) * nsrow;
-    total += static_cast<double>(nscol) * nsrow;
-    if (nsrow > nscol) parent[s] = of_column[layout.s_rows[layout.pi[s] + nscol]];
-  }
-  bool postordered = true;
-  for (int s = 0; s < nsuper; ++s) {
-    const int p = parent[s];
-    if (p < 0) continue;
-    if (p <= s) postordered = false;
-    if (!postordered) break;
-    work[p] += work[s];
-    first[p] = std::min(first[p], first[s]);
-    count[p] += count[s];
-  }
-  // A subtree is a range [first, root] only if the supernodes are in a postorder.
-  for (int s = 0; s < nsuper && postordered; ++s) postordered = count[s] == s - first[s] + 1;
-
+  const SupernodeTree tree = supernode_tree(layout);
+  const std::vector<int>& parent = tree.parent;
+  const std::vector<int>& first = tree.first;
+  const std::vector<double>& work = tree.work;
+  const double total = tree.total;
+  max_offdiag_ = tree.max_offdiag;
   std::vector<char> in_top(static_cast<size_t>(nsuper), 1);
-  if (postordered && total >= kParallelEntries) {
+  if (tree.postordered && total >= kParallelEntries) {
     // Split off the heaviest subtree's root until no subtree holds more than an eighth of a
     // task's share; then deal the subtrees, heaviest first, to the lightest task.
     std::vector<std::vector<int>> children(static_cast<size_t>(nsuper));
