@@ -47,12 +47,14 @@
 #include "rgnf/smooth/l0.h"
 #include "rgnf/smooth/laplacian.h"
 
+#include "bench_clock.h"
+
 namespace {
 
-using namespace rgnf;
-using Clock = std::chrono::steady_clock;
+using rgnf::bench::Clock;
+using rgnf::bench::since;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using namespace rgnf;
 
 std::string fmt(const char* f, double v) {
   char b[64];

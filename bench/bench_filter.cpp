@@ -41,10 +41,12 @@
 
 extern char** environ;
 
+#include "bench_clock.h"
+
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using rgnf::bench::Clock;
+using rgnf::bench::since;
 
 std::vector<std::string> split(const std::string& s, char sep = ',') {
   std::vector<std::string> out;

@@ -14,8 +14,6 @@
 // MESH: a file (when mesh I/O is built in), or icosphere:S, cube:N, torus:N (procedural);
 // default icosphere:7. --subdivide applies K midpoint subdivisions first.
 
-#include <time.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -37,23 +35,16 @@
 #define RGNF_BENCH_HAS_IO 1
 #endif
 
+#include "bench_clock.h"
 #include "bench_env.h"
 
 namespace {
 
+using rgnf::bench::Clock;
+using rgnf::bench::cpu_seconds;
 using rgnf::bench::print_environment_note;
+using rgnf::bench::since;
 using rgnf::cli::reexec_for_speed;
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-/// CPU seconds of the whole process (all threads): on a machine shared with other jobs this is
-/// what the work costs, wall time is what it took.
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 rgnf::TriMesh load(const std::string& spec) {
   const auto colon = spec.find(':');

@@ -34,15 +34,15 @@
 #define RGNF_BENCH_HAS_IO 1
 #endif
 
+#include "bench_clock.h"
 #include "bench_env.h"
 
 namespace {
 
+using rgnf::bench::Clock;
 using rgnf::bench::print_environment_note;
+using rgnf::bench::since;
 using rgnf::cli::reexec_for_speed;
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct TimingRow {
   std::string file;  // shared mesh file, or "icosphere:N"
