@@ -2,6 +2,7 @@
 // Test helpers: paths to ../shared meshes, named tolerances, a matrix-near assertion that names the
 // first failing entry and the largest error.
 
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -16,6 +17,16 @@ std::string shared_mesh(const std::string& name);
 std::string test_data(const std::string& name);
 /// A fresh empty temporary folder for this test, removed when the test program exits.
 std::string temp_dir();
+
+/// A fresh temporary folder, removed with everything in it when the object goes (the test ends).
+struct ScratchDir {
+  std::string path = temp_dir();
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  operator const std::string&() const { return path; }
+};
 
 /// gtest assertion: matrices have the same shape and |a - b| <= tol everywhere.
 ::testing::AssertionResult matrices_near(const Eigen::Ref<const Eigen::MatrixXd>& a,

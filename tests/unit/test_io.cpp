@@ -23,15 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh temporary folder, removed with everything in it when the test ends.
-struct ScratchDir {
-  std::string path = test::temp_dir();
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  operator const std::string&() const { return path; }
-};
+using test::ScratchDir;
 
 ::testing::AssertionResult same_bits(const RowMatrixX3d& a, const RowMatrixX3d& b) {
   if (a.rows() != b.rows()) return ::testing::AssertionFailure() << "rows " << a.rows() << " vs " << b.rows();

@@ -32,15 +32,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh temporary folder, removed with everything in it when the test ends.
-struct ScratchDir {
-  std::string path = test::temp_dir();
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  operator const std::string&() const { return path; }
-};
+using test::ScratchDir;
 
 // Caps the address space at what the process uses now plus 512 MiB: any allocation sized from an
 // absurd header count (terabytes) fails, while the small files here need a few kilobytes.

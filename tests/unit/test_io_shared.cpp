@@ -18,15 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh temporary folder, removed with everything in it when the test ends.
-struct ScratchDir {
-  std::string path = test::temp_dir();
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  operator const std::string&() const { return path; }
-};
+using test::ScratchDir;
 
 struct ManifestRow {
   std::string file;
