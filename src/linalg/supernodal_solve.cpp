@@ -220,7 +220,7 @@ SupernodalSolve::SupernodalSolve(const SupernodalLayout& layout) : layout_(layou
     for (int s : candidates) {
       const int b = static_cast<int>(std::min_element(load.begin(), load.end()) - load.begin());
       load[b] += work[s];
-      bins_[b].push_back({first[s], s, layout.super[s + 1]});
+      bins_[b].push_back({first[s], s});
       for (int t = first[s]; t <= s; ++t) in_top[t] = 0;
     }
     for (auto& bin : bins_) std::sort(bin.begin(), bin.end(), [](const Range& a, const Range& b) { return a.first < b.first; });
@@ -248,8 +248,10 @@ void SupernodalSolve::solve_block(const double* x, double* y, double* delta, std
   over_tasks([&](size_t b, double* u) {
     double* d = delta + b * top_size;
     std::fill(d, d + top_size, 0.0);
-    for (const Range& r : bins_[b])
-      for (int s = r.first; s <= r.last; ++s) sweeps.forward(s, r.col_end, top_index_.data(), d, u);
+    for (const Range& r : bins_[b]) {
+      const int col_end = layout_.super[r.last + 1];  // the subtree's columns end here
+      for (int s = r.first; s <= r.last; ++s) sweeps.forward(s, col_end, top_index_.data(), d, u);
+    }
   });
   for (size_t b = 0; b < tasks; ++b) {  // in task order: the same sums whatever ran first
     const double* d = delta + b * top_size;
@@ -277,7 +279,7 @@ Eigen::MatrixXd SupernodalSolve::solve(const double* x, const Eigen::Ref<const E
   for (Index c0 = 0; c0 < ncols; c0 += 4) {
     const int K = static_cast<int>(std::min<Index>(4, ncols - c0));
     w.y.resize(static_cast<size_t>(K) * n);
-    w.delta.resize(static_cast<size_t>(K) * top_columns_ * std::max<size_t>(bins_.size(), 1));
+    w.delta.resize(static_cast<size_t>(K) * top_columns_ * bins_.size());  // only the tasks use it
     for (Index k = 0; k < n; ++k) {
       const Index row = perm != nullptr ? perm[k] : k;
       for (int c = 0; c < K; ++c) w.y[K * k + c] = B(row, c0 + c);

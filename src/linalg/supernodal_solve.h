@@ -41,7 +41,6 @@ class SupernodalSolve {
  private:
   struct Range {
     int first, last;  // supernodes [first, last]: a whole subtree, last its root
-    int col_end;      // its columns are [super[first], col_end)
   };
   struct Workspace {
     std::vector<double> y, delta, scratch;
