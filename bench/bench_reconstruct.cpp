@@ -78,8 +78,8 @@ rgnf::SparseMatrixd eq2_pattern(const rgnf::TriMesh& mesh) {
   for (rgnf::Index f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3), c = mesh.F(f, (k + 2) % 3);
-      if (a < b) couple(a, b);  // each interior edge once (from one of its faces)
-      else if (a == b) continue;
+      if (a == b) continue;
+      couple(a, b);  // from each face of the edge: the pattern is the same, boundary edges included
       edges.emplace_back(static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b)), c);
     }
   std::sort(edges.begin(), edges.end());
