@@ -74,9 +74,7 @@ py::array view_of(const py::object& owner, const std::int32_t* data, Index rows)
   return a;
 }
 
-
-}  // namespace
-
+/// FlipRepairInfo as a dict (before, after, rounds, moved_vertices, limit).
 py::dict flip_repair_dict(const FlipRepairInfo& info) {
   py::dict d;
   d["before"] = info.before;
@@ -86,6 +84,8 @@ py::dict flip_repair_dict(const FlipRepairInfo& info) {
   d["limit"] = info.limit;
   return d;
 }
+
+}  // namespace
 
 py::dict reconstruct_info_dict(const ReconstructInfo& i) {
   py::dict d;

@@ -172,8 +172,6 @@ FilterParams filter_params(double sigma_s, double sigma_s_abs, double sigma_r, i
 ReconstructParams reconstruct_params(double lambda, const std::string& target, const std::string& solver,
                                      const std::string& ordering, const std::string& smooth_term,
                                      bool flip_repair = ReconstructParams{}.flip_repair);
-/// FlipRepairInfo as a dict (before, after, rounds, moved_vertices, limit).
-py::dict flip_repair_dict(const FlipRepairInfo& info);
 /// PoissonReconstructor.info's dict.
 py::dict reconstruct_info_dict(const ReconstructInfo& info);
 /// v, or None when it is NaN or infinite (as the CLI's JSON writes it).

@@ -780,7 +780,7 @@ void PoissonReconstructor::Impl::rhs_for(const FaceGradients* G, const Eigen::Re
       const Vector3d p0 = V.row(F(f, 0)).transpose(), p1 = V.row(F(f, 1)).transpose(), p2 = V.row(F(f, 2)).transpose();
       const Vector3d ea = p1 - p0, eb = p2 - p0;
       if (G != nullptr) {
-        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Gf(G->row(f).data());
+        const Eigen::Map<const RowJ> Gf(G->row(f).data());
         vec3(out) = Gf * ea;
         vec3(out + 3) = Gf * eb;
       } else {
@@ -897,7 +897,7 @@ FaceGradients PoissonReconstructor::target_gradients(const Eigen::Ref<const RowM
   FaceGradients G = FaceGradients::Zero(nf, 9);
   for (Index f = 0; f < nf; ++f) {
     if (impl_->degenerate[f]) continue;
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(G.row(f).data()) =
+    Eigen::Map<RowJ>(G.row(f).data()) =
         impl_->target_jacobian(f, target_normals.row(f));
   }
   return G;
@@ -911,7 +911,7 @@ FaceGradients PoissonReconstructor::reference_gradients() const {
     FaceGeometry g;
     detail::face_geometry(impl_->ref.V, impl_->ref.F, f, g);
     const Matrix3d P = Matrix3d::Identity() - g.normal * g.normal.transpose();
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(G.row(f).data()) = P;
+    Eigen::Map<RowJ>(G.row(f).data()) = P;
   }
   return G;
 }
